@@ -1,19 +1,23 @@
 """Cold-start benchmark: compiling the simulation loop, and the whole example workflow on a fresh copy.
 
-A fresh clone has no numba cache, so its first run compiles the loop.  This script copies the repository's
-files (tracked and untracked-but-not-ignored, i.e. what a clone of the current work tree would hold: no
-``__pycache__``, no numba cache, no ``results/``) into a temporary folder and measures there, in that order:
+The install compiles the simulation loop ahead of time (``setup.py``, :mod:`pipeline.sim.aot`); without that
+extension the first run compiles it just in time.  This script copies the repository's files (tracked and
+untracked-but-not-ignored, i.e. what a clone of the current work tree would hold: no ``__pycache__``, no
+numba cache, no extension, no ``results/``) into a temporary folder and measures there, in that order:
 
-``compile-kernel``  ``python -m pipeline compile-kernel`` with an empty cache (cold: compiles) and again
-                    (warm: loads the cache);
-``workflow``        ``snakemake --cores N`` of the bundled example on a second fresh copy (cold: nothing
-                    cached), then once more after deleting ``results/`` and ``.snakemake/`` but keeping the
-                    compiled loop (warm).
+``compile-kernel``     ``python -m pipeline compile-kernel`` forced to the just-in-time loop with an empty
+                       cache (cold: compiles) and again (warm: loads the cache); the install's compile step
+                       (``setup.py build_ext --inplace``); ``compile-kernel`` with its extension;
+``workflow``           on a second fresh copy, the install's compile step, then ``snakemake --cores N`` of the
+                       bundled example (cold: no numba cache, no results), then once more after deleting
+                       ``results/`` and ``.snakemake/`` (warm).
 
 Wall and CPU time (user + system of all child processes) are printed for each, with the slowest jobs of the
 cold workflow run from ``results/benchmarks/`` and the load average, since the machine may be shared:
 
-    compile-kernel cold_wall_s=<x> cold_cpu_s=<y> warm_wall_s=<x> warm_cpu_s=<y>
+    compile-kernel just-in-time cold_wall_s=<x> cold_cpu_s=<y> warm_wall_s=<x> warm_cpu_s=<y>
+    install-build-ext wall_s=<x> cpu_s=<y>
+    compile-kernel ahead-of-time wall_s=<x> cpu_s=<y>
     workflow cores=<n> jobs=<n> cold_wall_s=<x> cold_cpu_s=<y> warm_wall_s=<x> warm_cpu_s=<y>
     job <rule/wildcards> wall_s=<x> cpu_s=<y>
 
@@ -48,19 +52,19 @@ def fresh_copy(dest: Path) -> Path:
     return dest
 
 
-def _env(copy: Path) -> dict:
-    env = dict(os.environ)
+def _env(copy: Path, **extra) -> dict:
+    env = dict(os.environ, **extra)
     env.pop("NUMBA_CACHE_DIR", None)  # numba's default: __pycache__ next to the copy's sources
     env.pop("NUMBA_DISABLE_JIT", None)
     env["PYTHONPATH"] = str(copy) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     return env
 
 
-def timed(cmd: list[str], cwd: Path) -> tuple[float, float]:
+def timed(cmd: list[str], cwd: Path, **env) -> tuple[float, float]:
     """Run ``cmd`` to completion; (wall, CPU = user + system of the child processes) in seconds."""
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=cwd, env=_env(cwd), capture_output=True, text=True)
+    proc = subprocess.run(cmd, cwd=cwd, env=_env(cwd, **env), capture_output=True, text=True)
     wall = time.perf_counter() - t0
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     if proc.returncode != 0:
@@ -79,16 +83,30 @@ def job_times(results: Path) -> list[tuple[str, float, float]]:
     return rows
 
 
-def bench_compile(tmp: Path) -> str:
+def build_extension(copy: Path) -> str:
+    """The install's compile step in ``copy``: ``setup.py build_ext --inplace`` (what ``pip install -e .`` runs,
+    here without pip's isolated build environment)."""
+    w, c = timed([sys.executable, "setup.py", "-q", "build_ext", "--inplace"], copy)
+    if not list((copy / "pipeline" / "sim").glob("_kernel_aot*")):
+        raise SystemExit("setup.py build_ext did not build pipeline.sim._kernel_aot")
+    return f"install-build-ext wall_s={w:.1f} cpu_s={c:.1f}"
+
+
+def bench_compile(tmp: Path) -> list[str]:
     copy = fresh_copy(tmp / "compile")
     cmd = [sys.executable, "-m", "pipeline", "compile-kernel", "--out", str(tmp / "kernel.json")]
-    cw, cc = timed(cmd, copy)
-    ww, wc = timed(cmd, copy)
-    return f"compile-kernel cold_wall_s={cw:.1f} cold_cpu_s={cc:.1f} warm_wall_s={ww:.1f} warm_cpu_s={wc:.1f}"
+    cw, cc = timed(cmd, copy, HDV_CO2_KERNEL="jit")
+    ww, wc = timed(cmd, copy, HDV_CO2_KERNEL="jit")
+    lines = [f"compile-kernel just-in-time cold_wall_s={cw:.1f} cold_cpu_s={cc:.1f} warm_wall_s={ww:.1f} "
+             f"warm_cpu_s={wc:.1f}", build_extension(copy)]
+    aw, ac = timed(cmd, copy)
+    lines.append(f"compile-kernel ahead-of-time wall_s={aw:.1f} cpu_s={ac:.1f}")
+    return lines
 
 
 def bench_workflow(tmp: Path, cores: int) -> list[str]:
     copy = fresh_copy(tmp / "workflow")
+    build_line = build_extension(copy)
     cmd = [sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet", "all"]
     cw, cc = timed(cmd, copy)
     jobs = job_times(copy / "results")
@@ -96,7 +114,7 @@ def bench_workflow(tmp: Path, cores: int) -> list[str]:
     shutil.rmtree(copy / "results")
     shutil.rmtree(copy / ".snakemake", ignore_errors=True)
     ww, wc = timed(cmd, copy)
-    lines = [f"workflow cores={cores} jobs={n_jobs} cold_wall_s={cw:.1f} cold_cpu_s={cc:.1f} "
+    lines = [build_line, f"workflow cores={cores} jobs={n_jobs} cold_wall_s={cw:.1f} cold_cpu_s={cc:.1f} "
              f"warm_wall_s={ww:.1f} warm_cpu_s={wc:.1f}"]
     for name, wall, cpu in sorted(jobs, key=lambda r: -r[1])[:6]:
         lines.append(f"job {name} wall_s={wall:.1f} cpu_s={cpu:.1f}")
@@ -117,7 +135,7 @@ def main(argv=None) -> int:
                   f"{os.cpu_count()} CPUs; copy in {tmp}", file=sys.stderr)
             lines = []
             if a.only in (None, "compile"):
-                lines.append(bench_compile(tmp))
+                lines += bench_compile(tmp)
             if a.only in (None, "workflow"):
                 lines += bench_workflow(tmp, a.cores)
             for line in lines:

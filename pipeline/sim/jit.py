@@ -10,17 +10,21 @@ short cycle both ways and compares.  If numba is not importable at all the funct
 Compile time
 ------------
 Compiling the loop costs far more than running it (some 20 s of CPU against ~0.03 s for a 100 km
-mission), so two things keep it to one compilation per machine and code version:
+mission).  The install therefore compiles it ahead of time (:mod:`pipeline.sim.aot`, ``setup.py``) and the
+simulation runs that extension; the just-in-time path below serves when the extension is missing or was
+built from other sources (an edited editable install), and for ``HDV_CO2_KERNEL=jit``.  Two things keep it
+to one compilation per machine and code version:
 
 - **One specialisation per function.**  numba compiles a function once per distinct argument-type tuple,
   and a constant argument at a call site (``interp_tab(v, acc, 0, 1)``, ``solve_acceleration(0, ...)``,
   ``gear=0``) is typed as its *literal* value, so every distinct constant made another compilation of the
   function (and of everything it calls): 44 compilations of 26 functions.  :func:`jit` makes dispatchers
   that type calls from compiled code by the arguments' plain types (``int64``, ``float64``, ``bool``), so
-  each function compiles exactly once; LLVM still sees the constants after inlining.
+  each function compiles exactly once; LLVM still sees the constants after inlining.  The ahead-of-time
+  build profits in the same way.
 - **An on-disk cache** (``cache=True``, numba's ``__pycache__`` next to the source, or ``NUMBA_CACHE_DIR``).
   The workflow compiles once, in the ``compile_kernel`` job, before the simulation jobs load it
-  (``python -m pipeline compile-kernel``).
+  (``python -m pipeline compile-kernel``); with the extension that job only checks it.
 """
 from __future__ import annotations
 

@@ -16,6 +16,7 @@ from ..models import fuel as fuelmod
 from ..models.auxiliaries import AuxState, auxiliary_powers
 from ..models.engine import RPM_TO_RAD_PER_S
 from . import kernel as K
+from .aot import kernel_entry
 from .cycle import PreparedCycle
 from .powertrain import SimulationSetup
 
@@ -60,9 +61,10 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle) -> np.ndarray:
     dt = float(par[K.P_DT])
     t_est = float(cycle.stops[:, 1].sum()) + cycle.length_m / 3.0
     cap = int(t_est / dt) + 2000
+    run_kernel = kernel_entry()[0]
     for _ in range(6):
         out = np.empty((cap, K.N_COL))
-        n, status, s_at = K.run_kernel(par, cycle.segments, cycle.stops, cycle.drops, setup.acc, setup.brk,
+        n, status, s_at = run_kernel(par, cycle.segments, cycle.stops, cycle.drops, setup.acc, setup.brk,
                                        setup.dfv, setup.dfd, setup.cda, setup.fl, setup.aux, setup.gears,
                                        setup.lm_w, setup.lm_t, setup.lm_l, setup.lm_n, setup.ret, setup.pd,
                                        setup.pdn, setup.pu, setup.pun, out)

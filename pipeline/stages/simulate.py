@@ -211,34 +211,46 @@ WARM_UP_CYCLE = ((0, 0, 2, 0.0), (1, 50, 0, 0.0), (400, 50, 0, 3.0), (900, 30, 0
 
 
 def warm_up_kernel() -> dict:
-    """Compile (or load from the on-disk cache) the simulation loop by simulating :data:`WARM_UP_CYCLE` with the
-    synthetic powertrain through :func:`pipeline.sim.core.simulate_run` - the production code path, so the
-    loop is compiled for exactly the argument types the simulation jobs pass.  Returns the cache status of
+    """Make the simulation loop ready: simulate :data:`WARM_UP_CYCLE` with the synthetic powertrain through
+    :func:`pipeline.sim.core.simulate_run` (the production code path).  With the ahead-of-time extension
+    (:mod:`pipeline.sim.aot`) this only checks that it runs; otherwise it compiles the loop just in time for
+    exactly the argument types the simulation jobs pass (or loads it from numba's on-disk cache).  Returns how
+    the loop runs (``aot``, ``how``) and, for the just-in-time loop, the cache status of
     :func:`pipeline.sim.kernel.run_kernel` (:func:`pipeline.sim.jit.cache_status`) with its signatures."""
     import pandas as pd
 
     from ..sim import kernel as K
+    from ..sim.aot import kernel_entry
     from ..sim.core import RunSpec, simulate_run
     from ..sim.jit import cache_status, jit_enabled
     from ..sim.synthetic import synthetic_inputs
 
     cyc = pd.DataFrame(list(WARM_UP_CYCLE), columns=["distance_m", "speed_kmh", "stop_time_s", "gradient_percent"])
     simulate_run(synthetic_inputs({"warm-up": cyc}), RunSpec("warm-up", "urban-delivery", "warm-up", "reference"))
+    fn, how = kernel_entry()
+    if fn is not K.run_kernel:
+        return {"jit": jit_enabled(), "aot": True, "how": how}
     if not jit_enabled():
-        return {"jit": False}
-    return dict(cache_status(K.run_kernel), jit=True, signatures=[str(s) for s in K.run_kernel.signatures])
+        return {"jit": False, "aot": False, "how": how}
+    return dict(cache_status(K.run_kernel), jit=True, aot=False, how=how,
+                signatures=[str(s) for s in K.run_kernel.signatures])
 
 
 def kernel_log_line(prefix: str) -> str:
-    """One log line saying whether this process compiled the simulation loop or loaded it from the cache."""
+    """One log line saying how this process runs the simulation loop: the ahead-of-time extension, compiled just
+    in time in this process, loaded from numba's cache, or plain Python."""
     from ..sim import kernel as K
+    from ..sim.aot import kernel_entry
     from ..sim.jit import cache_status, jit_enabled
 
+    fn, how = kernel_entry()
+    if fn is not K.run_kernel:
+        return f"{prefix}: simulation loop compiled ahead of time (extension pipeline.sim._kernel_aot, built at install)"
     if not jit_enabled():
         return f"{prefix}: simulation loop runs as plain Python (JIT disabled)"
     st = cache_status(K.run_kernel)
-    how = "compiled in this process" if st["compiled"] else "loaded from the cache" if st["loaded"] else "not used"
-    return f"{prefix}: simulation loop {how} (numba cache {portable_path(st['cache_dir'])})"  # as in kernel.json
+    state = "compiled in this process" if st["compiled"] else "loaded from the cache" if st["loaded"] else "not used"
+    return f"{prefix}: simulation loop {state}, {how} (numba cache {portable_path(st['cache_dir'])})"  # as in kernel.json
 
 
 def run_compile_kernel(a) -> int:
@@ -254,7 +266,10 @@ def run_compile_kernel(a) -> int:
         numba_version = numba.__version__
     except ImportError:
         numba_version = None
+    from ..sim.aot import source_digest
+
     record = {"entry": "pipeline.sim.kernel.run_kernel", "jit": status["jit"], "numba": numba_version,
+              "ahead_of_time": status["aot"], "kernel_source_sha256": source_digest(),
               "python": platform.python_version(),
               "cache_dir": portable_path(status["cache_dir"]) if status.get("cache_dir") else None,
               "signatures": status.get("signatures", [])}

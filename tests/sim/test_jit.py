@@ -29,7 +29,7 @@ def _run(script: str, tmp_path: Path) -> dict:
     """Run ``script`` (from a file: numba caches only functions defined in files) with an own numba cache."""
     path = tmp_path / "script.py"
     path.write_text(textwrap.dedent(script))
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"), HDV_CO2_KERNEL="jit")
     env.pop("NUMBA_DISABLE_JIT", None)
     proc = subprocess.run([sys.executable, str(path)], env=env, cwd=REPO, capture_output=True, text=True,
                           timeout=900)
@@ -80,11 +80,27 @@ def test_every_kernel_function_uses_the_pipeline_jit():
 KERNEL = """
     import json
     from pipeline.stages.simulate import warm_up_kernel
-    from pipeline.sim import kernel as K
+    from pipeline.sim import aot, kernel as K
     from pipeline.sim.jit import compiled_functions
+    import os
+    import numpy as np, pandas as pd
+    from pipeline.sim.core import RunSpec, simulate_run
+    from pipeline.sim.synthetic import synthetic_inputs
     status = warm_up_kernel()
     counts = {name: len(d.signatures) for name, d in compiled_functions(K).items()}
-    print(json.dumps({"status": status, "counts": counts}))
+    # the same short cycle with the just-in-time loop and (when built) the ahead-of-time one
+    rows = [(0, 0, 2, 0.0), (1, 50, 0, 0.0), (400, 50, 0, 3.0), (900, 30, 0, -2.0), (1300, 0, 5, 0.0),
+            (1301, 60, 0, 1.0), (2200, 40, 0, -4.0), (2600, 0, 3, 0.0)]
+    inp = synthetic_inputs({"c": pd.DataFrame(rows, columns=["distance_m", "speed_kmh", "stop_time_s",
+                                                             "gradient_percent"])})
+    spec = RunSpec("m", "urban-delivery", "c", "reference")
+    jit_steps = simulate_run(inp, spec).steps
+    os.environ[aot.FORCE_ENV] = ""
+    aot_used = aot.kernel_entry()[0] is not K.run_kernel
+    aot_steps = simulate_run(inp, spec).steps
+    print(json.dumps({"status": status, "counts": counts,
+                      "aot_signature": str(aot.numba_signature().args), "aot_used": aot_used,
+                      "n_steps": len(jit_steps), "aot_equal": bool(np.array_equal(jit_steps, aot_steps))}))
 """
 
 
@@ -101,3 +117,8 @@ def test_kernel_compiles_each_function_once_and_caches_it(tmp_path):
     warm = _run(KERNEL, tmp_path)
     assert warm["status"]["compiled"] == 0 and warm["status"]["loaded"] == 1
     assert warm["status"]["signatures"] == cold["status"]["signatures"]
+    # the ahead-of-time build (setup.py) compiles the same signature the simulation jobs call, and its
+    # machine code gives the just-in-time loop's steps bit for bit
+    assert cold["status"]["signatures"] == [cold["aot_signature"]]
+    assert cold["aot_used"] and cold["n_steps"] > 100
+    assert cold["aot_equal"]
