@@ -29,10 +29,10 @@ properties:
   cross_wind_correction:
     type: string
     enum: [none, vecto-speed-dependent, vecto-3.0.1-speed-dependent, user-speed-dependent, user-beta-dependent]
-    default: none
+    default: vecto-speed-dependent
     description: >
-      none = constant CdA (VECTO CdCorrMode Off); vecto-speed-dependent = VECTO's declaration correction
-      (CdofVdecl) with the current generic coefficients of the vehicle category; vecto-3.0.1-speed-dependent =
+      vecto-speed-dependent (default) = VECTO's declaration correction (CdofVdecl) with the current generic
+      coefficients of the vehicle category; none = constant CdA (VECTO CdCorrMode Off); vecto-3.0.1-speed-dependent =
       the same with the coefficients of VECTO 3.0.1 (archived jobs); user-speed-dependent = CdA times the
       factor of cross_wind_table [[v_kmh, factor]] (CdofVeng, .vcdv); user-beta-dependent = CdA plus the
       delta of cross_wind_table [[beta_deg, delta_cda_m2]] at the cycle's wind yaw angle (CdofBeta, .vcdb)

@@ -146,7 +146,7 @@ def build_setup(vehicle: Mapping, engine: Mapping, gearbox: Mapping, full_load, 
     rrc = veh.vehicle_rrc(vehicle["axles"], mass)
     m_wheels = veh.reduced_wheel_mass(vehicle["axles"], r_dyn)
     vehicle_height_m = float(vehicle.get("vehicle_height_m", vehicle_height_m))
-    cw_mode = vehicle.get("cross_wind_correction", "none")
+    cw_mode = vehicle.get("cross_wind_correction", "vecto-speed-dependent")  # schema default
     cw_table = vehicle.get("cross_wind_table")
     if cw_mode == "user-speed-dependent":
         rows = [list(r) for r in cw_table or []]
