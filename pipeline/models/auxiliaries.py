@@ -29,10 +29,10 @@ from typing import Mapping, Protocol, Sequence
 
 import numpy as np
 
-#: Default alternator drive (VECTO manual ``VAUX.md`` example: transmission ratio to engine rpm 4.078,
-#: efficiency to engine 0.96); used when the alternator artifact does not carry its own values.
-DEFAULT_ALTERNATOR_PULLEY_RATIO = 4.078
-DEFAULT_BELT_EFFICIENCY = 0.96
+#: Default alternator drive, the defaults of ``schemas/alternator.schema.yaml`` (pulley ratio 3.0; V-belt
+#: efficiency 0.95, seed §4.3.4.2); used when the alternator file does not give its own values.
+DEFAULT_ALTERNATOR_PULLEY_RATIO = 3.0
+DEFAULT_BELT_EFFICIENCY = 0.95
 #: Generic alternator efficiency when no alternator map is given (VECTO manual ``ADAS_EcoRoll.md``,
 #: engine start/stop: eta_alternator = 0.7).
 DEFAULT_ALTERNATOR_EFFICIENCY = 0.7

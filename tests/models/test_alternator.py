@@ -165,3 +165,16 @@ def test_loop_table_refinement_equals_bisecting_interval_by_interval(demand_w):
     capped_table = _refine_table(alt._crank_power, start, alt.capped, max_points=start.size + 20)
     assert capped_table.size == start.size + 20 and set(capped_table) <= set(want)
     assert np.all(np.diff(capped_table) > 0)
+
+
+def test_alternator_drive_defaults_are_the_schemas():
+    """One default for the alternator drive: the simulation's constants equal ``schemas/alternator.schema.yaml``."""
+    import yaml
+    from pathlib import Path
+
+    from pipeline.models import auxiliaries as A
+
+    schema = yaml.safe_load((Path(__file__).resolve().parents[2] / "schemas" / "alternator.schema.yaml").read_text())
+    props = schema["properties"]
+    assert props["pulley_ratio"]["default"] == A.DEFAULT_ALTERNATOR_PULLEY_RATIO == 3.0
+    assert props["belt_efficiency"]["default"] == A.DEFAULT_BELT_EFFICIENCY == 0.95
