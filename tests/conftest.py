@@ -7,6 +7,9 @@ folder's ``MANIFEST.md``). ``VECTO_DATA`` is the parent folder, which also holds
 """
 from __future__ import annotations
 
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -29,3 +32,21 @@ def vecto_ref() -> Path:
 @pytest.fixture(scope="session")
 def vecto_data() -> Path:
     return VECTO_DATA
+
+
+@pytest.fixture(scope="session")
+def example_run(tmp_path_factory):
+    """The bundled example, copied to a folder outside the repository, run once to completion with the
+    repository's workflow (``--config inputs=<copy> results=<tmp>``, absolute paths); shared by the workflow
+    and portability tests.  ``(inputs, results, cfg, proc)``; tests that change files restore them, and tests
+    that must not see each other's changes work on a copy (``shutil.copytree``, modification times kept)."""
+    base = tmp_path_factory.mktemp("wf")
+    inputs = base / "inputs"
+    shutil.copytree(REPO_ROOT / "inputs", inputs)
+    results = base / "results"
+    cfg = [f"inputs={inputs}", f"results={results}"]
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--config", *cfg], cwd=REPO_ROOT,
+                          capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise AssertionError(f"snakemake of the example failed:\n{proc.stdout}\n{proc.stderr}")
+    return inputs, results, cfg, proc

@@ -6,7 +6,8 @@ Two real workflow runs of the bundled example, shared by every test of this modu
 * ``project-a``: a copy of the project (Snakefile, rules, package, inputs ...) in a temporary folder, run
   there with the config file's defaults (``inputs``/``results`` relative to the project);
 * ``b``: the repository's workflow run on a copy of the inputs in another folder, into a results folder
-  elsewhere, both given as absolute paths.
+  elsewhere, both given as absolute paths (the session's shared ``example_run``, copied with its modification
+  times to folders of this module, since some tests here change files).
 
 Everything about the two runs differs except the study itself (folders, relative vs absolute roots, the
 package copy the jobs import), so equal bytes can only come from recording paths relative to the roots.
@@ -61,14 +62,14 @@ def copy_project(dst: Path) -> Path:
 
 
 @pytest.fixture(scope="module")
-def studies(tmp_path_factory):
+def studies(tmp_path_factory, example_run):
     base = tmp_path_factory.mktemp("portable")
     project = copy_project(base / "project-a")
     run(["snakemake", "--cores", "2"], cwd=project)
     b_inputs, b_results = base / "lab-b" / "raw", base / "elsewhere" / "out-b"
-    shutil.copytree(REPO / "inputs", b_inputs)
-    run(["snakemake", "--cores", "2", "--config", f"inputs={b_inputs}", f"results={b_results}"], cwd=REPO)
-    return {"base": base, "project": project, "a_results": project / "results",
+    shutil.copytree(example_run[0], b_inputs)
+    shutil.copytree(example_run[1], b_results, symlinks=True)
+    return {"base": base, "b_origin": example_run[1].parent, "project": project, "a_results": project / "results",
             "b_inputs": b_inputs, "b_results": b_results}
 
 
@@ -80,7 +81,8 @@ def test_two_folders_give_byte_identical_artifacts(studies):
     differing = sorted(k for k in a if a[k] != b[k])
     assert differing == [], differing
     # no artifact names a folder of either run (Parquet footers and JSON/HTML are plain text)
-    leaked = sorted(k for k, data in b.items() if str(studies["base"]).encode() in data)
+    leaked = sorted(k for k, data in b.items()
+                    if str(studies["base"]).encode() in data or str(studies["b_origin"]).encode() in data)
     assert leaked == [], leaked
 
 

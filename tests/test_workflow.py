@@ -40,18 +40,6 @@ def planned_rules(proc) -> dict[str, int]:
     return counts
 
 
-@pytest.fixture(scope="module")
-def example_run(tmp_path_factory):
-    """The bundled example, copied to a folder outside the repository, run once to completion."""
-    base = tmp_path_factory.mktemp("wf")
-    inputs = base / "inputs"
-    shutil.copytree(REPO / "inputs", inputs)
-    results = base / "results"
-    cfg = [f"inputs={inputs}", f"results={results}"]
-    proc = snakemake("--cores", "2", "--config", *cfg)
-    return inputs, results, cfg, proc
-
-
 def test_lint_is_clean():
     proc = snakemake("--lint", check=False)
     out = (proc.stdout + proc.stderr).strip()
@@ -96,21 +84,28 @@ def test_full_run_produces_every_artifact(example_run):
     assert not list(inputs.rglob("*.parquet"))
 
 
-def test_simulation_jobs_load_the_loop_compiled_once(example_run):
-    """compile_kernel compiles the numba loop (or finds it cached); every simulation job then loads it from that
-    cache instead of compiling it again (the job logs say which; nothing is timed)."""
+def test_no_job_compiles_the_loop(example_run):
+    """The install compiled the numba loop ahead of time: compile_kernel only checks the extension and every
+    simulation job runs it (the job logs say which; nothing is timed).  Without a usable extension (an edited
+    editable install) compile_kernel compiles just in time and the jobs load that from numba's cache."""
     import json
 
     _, results, _, _ = example_run
     record = json.loads((results / "jit" / "kernel.json").read_text())
     if not record["jit"]:
         pytest.skip("numba JIT disabled (NUMBA_DISABLE_JIT=1)")
-    assert len(record["signatures"]) == 1, record
     logs = sorted((results / "logs" / "simulate_vehicle").glob("*.log"))
     assert logs
+    if record["ahead_of_time"]:
+        assert record["signatures"] == [], record
+        expected = "simulation loop compiled ahead of time (extension pipeline.sim._kernel_aot, built at install)"
+    else:
+        assert len(record["signatures"]) == 1, record
+        expected = "simulation loop loaded from the cache"
     for log in logs:
         text = log.read_text()
-        assert f"simulation loop loaded from the cache (numba cache {record['cache_dir']})" in text, (log.name, text)
+        assert expected in text, (log.name, text)
+        assert "compiled in this process" not in text, (log.name, text)
 
 
 def test_second_run_does_nothing(example_run):
@@ -195,21 +190,6 @@ def test_simulation_rule_lists_every_simulation_module():
     start = src.index("SIM_CODE_MODULES = [")
     listed = ast.literal_eval(src[start + len("SIM_CODE_MODULES = "): src.index("]", start) + 1])
     assert set(CODE_MODULES) - {"pipeline.stages.simulate"} <= set(listed)
-
-
-def test_two_clean_runs_are_byte_identical(example_run):
-    """Issue #4: two runs from a clean results/ give byte-identical declaration JSON and Parquet artifacts."""
-    _, results, cfg, _ = example_run
-    first = {p.relative_to(results): p.read_bytes()
-             for p in results.rglob("*") if p.suffix in {".parquet", ".json", ".yaml"} and p.is_file()}
-    assert any(k.suffix == ".json" for k in first) and any(k.suffix == ".parquet" for k in first)
-    shutil.rmtree(results)
-    snakemake("--cores", "2", "--config", *cfg)
-    second = {p.relative_to(results): p.read_bytes()
-              for p in results.rglob("*") if p.suffix in {".parquet", ".json", ".yaml"} and p.is_file()}
-    assert sorted(first) == sorted(second)
-    differing = sorted(str(k) for k in first if first[k] != second[k])
-    assert differing == [], differing
 
 
 def test_bad_input_stops_the_rule_with_a_clear_message(tmp_path):
