@@ -20,14 +20,13 @@ import hashlib
 import importlib
 import json
 import os
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
-import numpy as np
-import pandas as pd
-import pyarrow as pa
-import pyarrow.parquet as pq
+# numpy, pandas and pyarrow are imported by the functions that use them: commands that write only JSON
+# or YAML (and the workflow, which reads this module's constants) start without loading them.
 
 from . import __version__
 from .errors import OutputError
@@ -151,12 +150,14 @@ def _jsonable(obj: Any) -> Any:
         return {str(k): _jsonable(v) for k, v in sorted(obj.items(), key=lambda kv: str(kv[0]))}
     if isinstance(obj, (list, tuple)):
         return [_jsonable(v) for v in obj]
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (np.floating,)):
-        return float(obj)
-    if isinstance(obj, np.ndarray):
-        return [_jsonable(v) for v in obj.tolist()]
+    np = sys.modules.get("numpy")  # a numpy value exists only once numpy is imported
+    if np is not None:
+        if isinstance(obj, (np.integer,)):
+            return int(obj)
+        if isinstance(obj, (np.floating,)):
+            return float(obj)
+        if isinstance(obj, np.ndarray):
+            return [_jsonable(v) for v in obj.tolist()]
     if isinstance(obj, Path):
         return portable_path(obj)
     return obj
@@ -202,6 +203,8 @@ def table_from_frame(
     descriptions: Mapping[str, str] | None = None,
 ) -> pa.Table:
     """Arrow table from a DataFrame without the pandas index, with unit/description field metadata."""
+    import pyarrow as pa
+
     table = pa.Table.from_pandas(df, preserve_index=False)
     fields = []
     for f in table.schema:
@@ -227,6 +230,8 @@ def write_artifact(
     ``extra_metadata`` adds further namespaced JSON keys (e.g. ``hdv_co2.checks``,
     ``hdv_co2.extrapolation``); keys are prefixed with ``hdv_co2.`` when they are not already.
     """
+    import pyarrow.parquet as pq
+
     path = Path(path)
     table = table_from_frame(df, units, descriptions)
     meta = {PROVENANCE_KEY: json.dumps(_jsonable(provenance), sort_keys=True).encode()}
@@ -273,6 +278,8 @@ def write_text_atomic(text: str | bytes, path: str | Path) -> Path:
 
 def read_artifact(path: str | Path) -> tuple[pd.DataFrame, dict]:
     """Read an artifact: ``(frame, metadata)`` where metadata maps key (without ``hdv_co2.``) to JSON."""
+    import pyarrow.parquet as pq
+
     table = pq.read_table(path)
     md = table.schema.metadata or {}
     meta = {}
@@ -285,11 +292,15 @@ def read_artifact(path: str | Path) -> tuple[pd.DataFrame, dict]:
 
 def read_provenance(path: str | Path) -> dict:
     """The ``hdv_co2.provenance`` record of an artifact."""
+    import pyarrow.parquet as pq
+
     md = pq.read_schema(path).metadata or {}
     return json.loads(md[PROVENANCE_KEY])
 
 
 def field_units(path: str | Path) -> dict[str, str]:
     """Units recorded on the Arrow fields of an artifact."""
+    import pyarrow.parquet as pq
+
     schema = pq.read_schema(path)
     return {f.name: f.metadata[b"unit"].decode() for f in schema if f.metadata and b"unit" in f.metadata}

@@ -118,7 +118,7 @@ def _name_violation(path: Path, what: str) -> Violation:
 
 
 def _line(node, parts) -> str:
-    from .io.readers import _node_line
+    from .io.yamlschema import _node_line
 
     line = _node_line(node, parts) if node is not None else None
     return f" (line {line})" if line else ""
@@ -202,7 +202,7 @@ def check_study(inputs: str | Path, config: Mapping) -> list[Violation]:
     ``alternator.yaml`` against its schema (``whr.yaml``'s ``engine`` must name an engine folder holding
     ``exhaust_map.csv``).
     """
-    from .io import readers
+    from .io import yamlschema
     from .io.yamlio import load_yaml
 
     inputs = str(inputs)
@@ -236,8 +236,8 @@ def check_study(inputs: str | Path, config: Mapping) -> list[Violation]:
         refs = check_vehicle_refs(merged, "config", inputs, prefix=prefix)
         # a problem of the base file is reported once, with the base file's name
         out += [v for v in refs if (v.column or "")[len(prefix):].split(".")[0].split("[")[0] in overrides]
-    for kind, reader, name in (("whr", readers.read_whr_yaml, "whr.yaml"),
-                               ("alternators", readers.read_alternator_yaml, "alternator.yaml")):
+    for kind, reader, name in (("whr", yamlschema.read_whr_yaml, "whr.yaml"),
+                               ("alternators", yamlschema.read_alternator_yaml, "alternator.yaml")):
         base = Path(inputs) / kind
         if not base.is_dir():
             continue

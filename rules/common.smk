@@ -1,4 +1,10 @@
 # Helpers of the workflow: input discovery, wildcard constraints, module-source inputs.
+#
+# The Snakefile is parsed once per Snakemake process, and the DAG asks the same questions many times (the
+# vehicle of every rule's input function, the imports of every package module): parse results are cached
+# for the life of this parse (functools.cache), and a new parse starts with empty caches.
+import copy
+import functools
 import importlib.util
 import json
 import os
@@ -8,7 +14,7 @@ from pathlib import Path
 
 from pipeline import workflow as study
 from pipeline.errors import InputError
-from pipeline.io.readers import read_whr_yaml
+from pipeline.io.yamlschema import read_whr_yaml
 from pipeline.io.yamlio import load_yaml_data
 
 from pipeline.inputs_folder import inputs_folder_problem
@@ -111,6 +117,7 @@ def _module_source(name):
     return None
 
 
+@functools.cache
 def _module_origin(name):
     """Source file of a module: in the project's tree, else wherever it is installed (None if not found)."""
     source = _module_source(name)
@@ -120,6 +127,7 @@ def _module_origin(name):
     return spec.origin if spec is not None else None
 
 
+@functools.cache
 def _module_imports(name, origin):
     """pipeline.* modules imported at module level by a module (parsed, not imported)."""
     import ast
@@ -147,7 +155,7 @@ def _module_imports(name, origin):
                         for a in node.names
                         if _module_origin(f"{mod}.{a.name}") is not None
                     )
-    return found
+    return frozenset(found)
 
 
 def _workdir_relative(path):
@@ -166,6 +174,12 @@ def module_files(*modules):
     own source tree beside the Snakefile, listed relative to the working directory
     (``pipeline/models/fuel_map.py``, ``schemas/tables.py``), so a moved or copied project does not rerun.
     """
+    return list(_module_files(modules))
+
+
+@functools.cache
+def _module_files(modules):
+    """module_files of a tuple of module names (cached: rules share their module lists)."""
     todo, seen, out = list(modules), set(), set()
     while todo:
         name = todo.pop()
@@ -179,7 +193,7 @@ def module_files(*modules):
             )
         out.add(origin)
         todo.extend(_module_imports(name, origin) - seen)
-    return sorted(_workdir_relative(p) for p in out)
+    return tuple(sorted(_workdir_relative(p) for p in out))
 
 
 # modules the simulation depends on (pipeline.sim.core.CODE_MODULES, read without importing numba)
@@ -243,6 +257,11 @@ def loss_test_sources(wildcards):
 
 def _whr_spec(whr):
     """whr.yaml of a WHR unit, schema-validated (keys of the file only), or {} when there is none."""
+    return copy.deepcopy(_whr_spec_cached(whr))
+
+
+@functools.cache
+def _whr_spec_cached(whr):
     spec = Path(INPUTS) / "whr" / whr / "whr.yaml"
     if not spec.exists():
         return {}
@@ -282,6 +301,12 @@ def whr_sink_temperature(wildcards):
 
 
 def _load_yaml(path):
+    """A YAML file's data (a fresh copy: callers may change it; the file is parsed once per parse)."""
+    return copy.deepcopy(_load_yaml_cached(path))
+
+
+@functools.cache
+def _load_yaml_cached(path):
     try:
         return load_yaml_data(path) or {}
     except InputError as err:

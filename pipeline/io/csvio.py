@@ -27,9 +27,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-import numpy as np
-import pandas as pd
-
 from ..errors import EXCERPT_CHARS, Collector, InputError, Violation, excerpt, file_violation
 
 #: Cells read as "no value" (they become NaN and are reported by the schema's ``no NaN`` rule).
@@ -92,6 +89,8 @@ class CsvTable:
     @property
     def rows(self) -> np.ndarray:
         """1-based data row numbers."""
+        import numpy as np
+
         return np.arange(1, self.n_rows + 1)
 
     @property
@@ -225,6 +224,8 @@ def read_csv_table(path: str | Path, min_columns: int = 1, expected: Sequence[st
         Missing/unreadable/empty/undecodable file, no header, no data rows (header only: truncated file),
         fields separated by another delimiter than ``,``.
     """
+    import numpy as np
+
     text, info = read_text(path)
     newline = _newline_style(text)
     raw_lines = _LINE_SPLIT_RE.split(text)
@@ -369,6 +370,9 @@ def numeric_frame(
     reported : set of (row, column)
         Cells already reported here, so the schema check does not report them again as NaN.
     """
+    import numpy as np
+    import pandas as pd
+
     labels = dict(labels or {})
     text_columns = dict(text_columns or {})
     rows = table.rows

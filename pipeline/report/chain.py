@@ -18,8 +18,6 @@ import json
 from pathlib import Path
 from typing import Iterable
 
-import pyarrow.parquet as pq
-
 from ..errors import InputError, Violation
 from ..provenance import PROVENANCE_KEY, portable_path, resolve_path, sha256_file
 
@@ -51,6 +49,8 @@ def file_provenance(path: str | Path) -> dict | None:
     """Provenance record of a derived file (Parquet artifact or derived text file), else ``None``."""
     p = Path(path)
     if p.suffix == ".parquet":
+        import pyarrow.parquet as pq
+
         try:
             md = pq.read_schema(p).metadata or {}
         except Exception:  # noqa: BLE001 - not a readable Parquet file: reported by the caller
@@ -159,6 +159,8 @@ def _artifact_metadata(path: str) -> dict | None:
     """``{"raw_rows": ..., "ingest": ...}`` of an ingest artifact, ``{"prov": ...}`` of another one."""
     if not path.endswith(".parquet") or not Path(path).is_file():
         return None
+    import pyarrow.parquet as pq
+
     try:
         md = pq.read_schema(path).metadata or {}
     except Exception:  # noqa: BLE001 - not a readable Parquet file: the message stays as it is

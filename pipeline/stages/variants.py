@@ -47,9 +47,7 @@ CODE_MODULES = ("pipeline.stages.variants", "pipeline.report.chain")
 
 def vehicle_schema() -> dict:
     """The JSON Schema of ``vehicles/<id>.yaml`` (``schemas/vehicle.schema.yaml``)."""
-    from ..schemas import schema_path
-
-    from ..io.readers import json_schema
+    from ..io.yamlschema import json_schema
 
     return json_schema("vehicle")
 

@@ -14,8 +14,6 @@ from __future__ import annotations
 import argparse
 import json
 
-import pandas as pd
-
 from ..errors import InputError, Violation
 from ..provenance import provenance_record, read_artifact, resolve_path, write_artifact, write_text_atomic
 
@@ -73,6 +71,8 @@ def declared_mission_factors(engine: dict, weights: dict, source: str) -> pd.Dat
             "weight_motorway": float(w["motorway"]),
             "cold_hot_balancing_factor": float(engine.get("cold_hot_balancing_factor", 1.0)),
         })
+    import pandas as pd
+
     return pd.DataFrame(rows)
 
 
