@@ -13,6 +13,14 @@ $defs:
     minItems: 2
     items: {type: array, minItems: 3, maxItems: 3, items: {type: number}}
 properties:
+  mode:
+    type: string
+    enum: [engineering, declaration]
+    default: engineering
+    description: >
+      engineering (default): the file gives missions, loadings, auxiliary powers and driver settings;
+      declaration: the file holds declared data only and is validated with vehicle-declaration.schema.yaml,
+      the method fixes the rest (docs/declaration-mode.md)
   name: {type: string}
   synthetic: {type: boolean, default: false}
   category: {type: string, enum: [rigid-truck, tractor, citybus, coach, van]}
@@ -36,6 +44,13 @@ properties:
       the same with the coefficients of VECTO 3.0.1 (archived jobs); user-speed-dependent = CdA times the
       factor of cross_wind_table [[v_kmh, factor]] (CdofVeng, .vcdv); user-beta-dependent = CdA plus the
       delta of cross_wind_table [[beta_deg, delta_cda_m2]] at the cycle's wind yaw angle (CdofBeta, .vcdb)
+  cross_wind_configuration:
+    type: string
+    enum: [RigidSolo, RigidTrailer, TractorSemitrailer, CoachBus, MediumLorriesVan]
+    description: >
+      coefficient set of the vecto-speed-dependent corrections (VECTO VCDV/parameters.csv row); default by
+      category (tractor TractorSemitrailer, rigid truck RigidSolo, buses CoachBus, van MediumLorriesVan).
+      Declaration mode sets it per mission from the segment table (a rigid truck with trailer: RigidTrailer)
   cross_wind_table:
     type: array
     minItems: 2

@@ -74,8 +74,15 @@ TABLE_FILES: dict[str, tuple[str, ...]] = {
         "SegmentTable.csv", "WHTC-Weighting-Factors.csv", "PT1.csv", "Wheels.csv", "Rims.csv", "VACC/Truck.vacc",
         "VCDV/parameters.csv", "VAUX/ALT-Tech.csv", "VAUX/ES-Tech.csv", "VAUX/Fan-Tech.csv",
         "VAUX/HVAC-Table.csv", "VAUX/PS-Table.csv", "VAUX/SP-Table.csv", "VAUX/SP-Tech.csv",
-        "ReferencePayload.csv",
+        "ReferencePayload.csv", "MissionCycles/LongHaul.vdri", "MissionCycles/RegionalDelivery.vdri",
+        "MissionCycles/UrbanDelivery.vdri",
     ),
+}
+#: Mission cycles shipped per version: ``current`` in ``pipeline/data/cycles/`` (also the example's cycles),
+#: ``vecto-3.0.1`` in its table folder (``MissionCycles/``).
+MISSION_CYCLE_FILES: dict[str, tuple[str, ...]] = {
+    "current": ("LongHaul.vdri", "RegionalDelivery.vdri", "UrbanDelivery.vdri"),
+    "vecto-3.0.1": ("LongHaul.vdri", "RegionalDelivery.vdri", "UrbanDelivery.vdri"),
 }
 
 
@@ -108,6 +115,23 @@ def table_path(version: str, name: str, root: str | Path | None = None) -> Path:
         raise version_lacks(version, name)
     base = Path(root) if root is not None else data_root(version)
     return base / name
+
+
+def mission_cycle_path(version: str, cycle_file: str, source: str = "vehicle") -> Path:
+    """Path of the mission cycle ``cycle_file`` (``LongHaul.vdri`` ...) of a table version.
+
+    Raises :class:`InputError` naming ``source`` when the package does not ship that cycle for the version
+    (e.g. ``MunicipalUtility.vdri``: groups driving it cannot be declared yet).
+    """
+    check_version(version)
+    if cycle_file not in MISSION_CYCLE_FILES[version]:
+        raise InputError(Violation(
+            file=source, column="mission cycle",
+            rule=f"the mission cycles of the vehicle group are shipped with the package for table version {version} "
+                 f"({', '.join(MISSION_CYCLE_FILES[version])})", value=cycle_file))
+    if version == "current":
+        return Path(str(resources.files("pipeline") / "data" / "cycles" / cycle_file))
+    return data_root(version) / "MissionCycles" / cycle_file
 
 
 def version_lacks(version: str, what: str, hint: str = "") -> InputError:

@@ -443,16 +443,21 @@ def _has_defaults(schema: dict, root: dict) -> bool:
 
 def _read_yaml(
     path: str | Path, schema_name: str, cross_checks: Callable[[dict, str, Any], list[Violation]] | None,
-    defaults: bool = True,
+    defaults: bool = True, loaded: tuple | None = None,
 ) -> dict:
-    data, node = load_yaml(path)
+    data, node = loaded if loaded is not None else load_yaml(path)
     if not isinstance(data, dict):
         raise InputError(Violation(
             file=str(path), rule="YAML document is a mapping of keys to values",
             value="empty document" if data is None else f"a {type(data).__name__}",
         ))
     schema = json_schema(schema_name)
-    violations = validate_yaml(data, schema, path, node)
+    violations, refused = [], set()
+    if schema_name == "vehicle-declaration":
+        violations = declaration_fixed_key_violations(data, path, node)
+        refused = {v.column for v in violations}
+        data = {k: v for k, v in data.items() if k not in refused}
+    violations += [v for v in validate_yaml(data, schema, path, node) if v.column not in refused]
     if cross_checks is not None:
         violations += cross_checks(data, str(path), node)
     if violations:
@@ -582,8 +587,86 @@ def read_vehicle_yaml(path: str | Path) -> dict:
 
     Cross-checks: axle load shares sum to 1 (±1e-3); every mission loading exists in ``loadings``;
     mission names unique; with ``max_total_mass_kg``, curb + body/trailer mass + each loading within it.  Whether the referenced component folders exist is checked by ``simulate``.
+
+    A file with ``mode: declaration`` holds declared data only and is validated with
+    ``schemas/vehicle-declaration.schema.yaml`` instead (:func:`declaration_vehicle_violations`); the
+    method's decisions are taken from it by :func:`pipeline.declaration.expand.expand_declaration`.
     """
-    return _read_yaml(path, "vehicle", _vehicle_checks)
+    loaded = load_yaml(path)
+    if is_declaration_vehicle(loaded[0]):
+        return _read_yaml(path, "vehicle-declaration", _declaration_checks, loaded=loaded)
+    return _read_yaml(path, "vehicle", _vehicle_checks, loaded=loaded)
+
+
+#: Keys of an engineering vehicle file that declaration mode refuses, with the rule of the method that fixes
+#: what they would set (Regulation (EU) 2017/2400 Annex I and IX; VECTO manual ``declaration.md``).
+DECLARATION_FIXED_KEYS: dict[str, str] = {
+    "missions": "declaration mode simulates every mission of the vehicle group on its mission cycle "
+                "(segment table); missions are not given",
+    "loadings": "the payloads of each mission are the regulation's (segment table, Payloads.csv); "
+                "loadings are not given",
+    "body_trailer_mass_kg": "the standard body and trailers of each mission are the regulation's "
+                            "(Body_Trailers_Weights.csv, segment table)",
+    "max_total_mass_kg": "declaration mode takes the technically permissible maximum laden mass as tpmlm_kg",
+    "cross_wind_correction": "declaration mode applies the declaration cross-wind correction of each mission "
+                             "(segment table configuration)",
+    "cross_wind_table": "declaration mode applies the declaration cross-wind correction of each mission",
+    "vehicle_height_m": "declaration mode takes the standard vehicle height of the group",
+    "driver": "declaration mode drives with the declaration driver (Truck.vacc acceleration limits, look-ahead "
+              "coasting and overspeed defaults); declare eco-roll and stop/start under adas",
+    "max_speed_kmh": "declaration mode caps the cycles at the N3 speed limiter's 90 km/h",
+    "simulation": "declaration mode simulates with the method's 0.5 s time step",
+    "alternator": "declaration mode uses the generic alternator efficiency of VAUX/ALT-Tech.csv; an alternator "
+                  "map is engineering data",
+    "whr": "waste-heat recovery is not part of the declaration method",
+}
+
+
+def is_declaration_vehicle(data: Any) -> bool:
+    """True for a vehicle file (parsed YAML) with ``mode: declaration``."""
+    return isinstance(data, dict) and data.get("mode") == "declaration"
+
+
+#: Axles of an axle configuration ``<wheel positions>x<driven>``: two wheel positions per axle.
+def axle_count(axle_configuration: str) -> int | None:
+    """Number of axles of an axle configuration (``"6x2"`` -> 3); None when it is not ``<n>x<m>``.
+
+    >>> axle_count("4x2"), axle_count("8x4")
+    (2, 4)
+    """
+    m = re.match(r"^(\d+)x(\d+)$", str(axle_configuration))
+    return int(m.group(1)) // 2 if m else None
+
+
+def _declaration_checks(data: dict, path: str, node) -> list[Violation]:
+    """Declaration mode: the axles listed match the axle configuration (the refused keys are reported by
+    :func:`declaration_fixed_key_violations` before the schema)."""
+    out = []
+    n = axle_count(data.get("axle_configuration", ""))
+    axles = data.get("axles")
+    if n is not None and isinstance(axles, list) and len(axles) != n:
+        out.append(Violation(
+            file=path, column="axles", rule=f"one entry per axle of the axle configuration "
+                                            f"{data.get('axle_configuration')} ({n} axles)",
+            value=f"{len(axles)} axles{_line_note(node, ['axles'])}"))
+    return out
+
+
+def declaration_fixed_key_violations(data: dict, path: str, node=None) -> list[Violation]:
+    """Keys of a declaration-mode vehicle file that the method fixes, each with the rule that fixes it."""
+    out = []
+    for key, rule in DECLARATION_FIXED_KEYS.items():
+        if key in data:
+            out.append(Violation(file=str(path), column=key, rule=f"not given in declaration mode: {rule}",
+                                 value=f"{_short_json(data[key])}{_line_note(node, [key])}"))
+    aux = data.get("auxiliaries")
+    if isinstance(aux, list):
+        out.append(Violation(
+            file=str(path), column="auxiliaries",
+            rule="declaration mode takes the declared auxiliary technologies (fan, steering_pump, electric_system, "
+                 "pneumatic_system, hvac); their powers per mission are the VAUX tables'",
+            value=f"a list of {len(aux)} auxiliary power(s){_line_note(node, ['auxiliaries'])}"))
+    return out
 
 
 def read_alternator_yaml(path: str | Path, fill_defaults: bool = True) -> dict:

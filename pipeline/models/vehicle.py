@@ -255,11 +255,13 @@ def user_speed_dependent_cda(cda_m2: float, table) -> tuple[np.ndarray, np.ndarr
 
 
 def cda_table(cda_m2: float, mode: str = "none", category: str = "tractor",
-              vehicle_height_m: float = DEFAULT_VEHICLE_HEIGHT_M, table=None) -> tuple[np.ndarray, np.ndarray]:
+              vehicle_height_m: float = DEFAULT_VEHICLE_HEIGHT_M, table=None,
+              parameter_set: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Drag-area table ``(speed [m/s], CdA [m2])`` for the vehicle's cross-wind correction mode.
 
     ``mode = "none"`` gives a constant CdA; ``"vecto-speed-dependent"`` the declaration correction of
-    :func:`crosswind_cda_curve` with the parameter set of the vehicle category and the current coefficients,
+    :func:`crosswind_cda_curve` with ``parameter_set`` (default: the set of the vehicle category,
+    :data:`CROSSWIND_SET_BY_CATEGORY`) and the current coefficients,
     ``"vecto-3.0.1-speed-dependent"`` the same with VECTO 3.0.1's coefficients; ``"user-speed-dependent"`` the
     factor table ``table`` (:func:`user_speed_dependent_cda`).  ``"user-beta-dependent"`` needs the wind of the
     driving cycle and is refused here (``ValueError``).
@@ -268,7 +270,7 @@ def cda_table(cda_m2: float, mode: str = "none", category: str = "tractor",
         return np.array([0.0, 100.0]), np.array([cda_m2, cda_m2], float)
     if mode in ("vecto-speed-dependent", "vecto-3.0.1-speed-dependent"):
         coeff = "vecto-3.0.1" if mode == "vecto-3.0.1-speed-dependent" else "current"
-        return crosswind_cda_curve(cda_m2, CROSSWIND_SET_BY_CATEGORY[category], vehicle_height_m,
+        return crosswind_cda_curve(cda_m2, parameter_set or CROSSWIND_SET_BY_CATEGORY[category], vehicle_height_m,
                                    coefficients=coeff)
     if mode == "user-speed-dependent":
         if table is None:

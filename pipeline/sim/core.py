@@ -4,7 +4,7 @@ Usage: ``inputs = load_vehicle_inputs(...)`` then ``results = simulate_vehicle(i
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import pandas as pd
@@ -26,6 +26,8 @@ CODE_MODULES = (
     "pipeline.models.vehicle", "pipeline.models.driver", "pipeline.models.shift", "pipeline.models.engine",
     "pipeline.models.fuel", "pipeline.models.auxiliaries", "pipeline.models.fuel_map",
     "pipeline.models.full_load", "pipeline.models.gearbox_loss", "pipeline.models.alternator",
+    "pipeline.declaration.expand", "pipeline.declaration.groups", "pipeline.declaration.loadings",
+    "pipeline.declaration.auxiliaries", "pipeline.declaration.tables",
 )
 
 
@@ -43,6 +45,18 @@ def run_specs(vehicle: dict) -> list[RunSpec]:
     """All (mission, loading) runs of a vehicle, in file order."""
     return [RunSpec(m["name"], m["mission_profile"], m["cycle"], ld) for m in vehicle["missions"]
             for ld in m["loadings"]]
+
+
+def vehicle_run_inputs(inputs: VehicleInputs) -> list[tuple[RunSpec, VehicleInputs]]:
+    """Every run of a vehicle with the inputs that simulate it: the vehicle's own for an engineering vehicle;
+    for a declaration-mode vehicle each run's expanded vehicle settings
+    (:func:`pipeline.declaration.expand.expand_declaration`: its loading, body/trailer, CdxA, axle shares,
+    auxiliary powers and driver)."""
+    plan = inputs.declaration
+    if plan is None:
+        return [(spec, inputs) for spec in run_specs(inputs.vehicle)]
+    return [(RunSpec(r.mission, r.mission_profile, r.cycle, r.loading_name), replace(inputs, vehicle=r.vehicle))
+            for r in plan.runs]
 
 
 def mission_setup(inputs: VehicleInputs, spec: RunSpec, time_step_s: float | None = None) -> SimulationSetup:
@@ -86,12 +100,12 @@ def simulate_vehicle(inputs: VehicleInputs, time_step_s: float | None = None,
     vmax = vehicle_max_speed_kmh(inputs.vehicle)
     cycles = {name: prepare_distance_cycle(df, name, inputs.paths.get(f"cycle_{name}", name), vmax)
               for name, df in inputs.cycles.items()}
-    specs = run_specs(inputs.vehicle)
+    runs = vehicle_run_inputs(inputs)
     results = []
-    for i, spec in enumerate(specs, start=1):
+    for i, (spec, run_inputs) in enumerate(runs, start=1):
         if progress is not None:
-            progress(i, len(specs), spec)
-        results.append(simulate_run(inputs, spec, cycles[spec.cycle], time_step_s=time_step_s))
+            progress(i, len(runs), spec)
+        results.append(simulate_run(run_inputs, spec, cycles[spec.cycle], time_step_s=time_step_s))
     return results
 
 

@@ -39,6 +39,9 @@ class VehicleInputs:
     alternator: dict = field(default_factory=dict)
     alternator_speeds_rpm: np.ndarray | None = None
     paths: dict = field(default_factory=dict)
+    #: declaration mode: the plan of :func:`pipeline.declaration.expand.expand_declaration` (its runs carry
+    #: their own vehicle settings; ``vehicle`` is then the plan's combined engineering view)
+    declaration: object | None = None
 
     def mission_factors(self, mission_profile: str) -> tuple[float, float, float]:
         """``(correction_factor, cold_hot_balancing_factor, engine_electric_power_w)`` of a mission profile."""
@@ -62,6 +65,12 @@ def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_pa
 
     c = Collector()
     veh = vehicle if vehicle is not None else read_vehicle(vehicle_path)
+    plan = None
+    if veh.get("mode") == "declaration":
+        from ..declaration.expand import expand_declaration
+
+        plan = expand_declaration(veh, str(vehicle_path))
+        veh = plan.engineering_vehicle()
     fl_df, fl_meta = read_artifact(full_load_path)
     engine = dict(fl_meta.get("engine") or {})
     for key in ("idle_speed_rpm", "inertia_kgm2", "fuel_type"):
@@ -78,6 +87,10 @@ def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_pa
     for col in ("mission", "correction_factor"):
         if col not in whtc.columns:
             c.add(whtc_by_mission_path, f"column {col} present", column=col)
+    if plan is not None and plan.declared.get("fuel_type") and "fuel_type" in engine \
+            and plan.declared["fuel_type"] != engine["fuel_type"]:
+        c.add(str(vehicle_path), f"declared fuel_type is the engine's ({engine['fuel_type']}, {full_load_path})",
+              column="fuel_type", value=plan.declared["fuel_type"])
     c.raise_if_any("simulate")
     known = set(whtc["mission"].astype(str))
     cycles = {}
@@ -127,4 +140,4 @@ def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_pa
     if alternator_yaml_path:
         paths["alternator_yaml"] = alternator_yaml_path
     return VehicleInputs(veh, engine, gearbox, full_load, fuel_map, loss_maps, whtc, cycles, alt_map, alt_meta,
-                         alt_speeds, {k: str(v) for k, v in paths.items() if v is not None})
+                         alt_speeds, {k: str(v) for k, v in paths.items() if v is not None}, plan)

@@ -161,7 +161,7 @@ def build_setup(vehicle: Mapping, engine: Mapping, gearbox: Mapping, full_load, 
     c.raise_if_any("simulate")
     try:
         cda_v, cda_a = veh.cda_table(float(vehicle["cda_m2"]), cw_mode, vehicle.get("category", "tractor"),
-                                     vehicle_height_m, cw_table)
+                                     vehicle_height_m, cw_table, vehicle.get("cross_wind_configuration"))
     except ValueError as err:
         c.add(source, str(err), column="cross_wind_correction", value=cw_mode)
         c.raise_if_any("simulate")

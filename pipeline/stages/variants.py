@@ -68,6 +68,24 @@ def validate_vehicle(data: Any, source: str) -> None:
     """
     import jsonschema
 
+    from ..io.readers import _declaration_checks, declaration_fixed_key_violations, is_declaration_vehicle, json_schema
+
+    if is_declaration_vehicle(data):
+        problems = declaration_fixed_key_violations(data, source)
+        refused = {v.column for v in problems}
+        rest = {k: v for k, v in data.items() if k not in refused}
+        validator = jsonschema.Draft202012Validator(json_schema("vehicle-declaration"))
+        for err in sorted(validator.iter_errors(rest), key=lambda e: (list(map(str, e.absolute_path)), e.message)):
+            if err.validator == "required" and set(err.validator_value) & refused and not err.absolute_path:
+                continue
+            problems.append(Violation(file=source, column=_key_path(err.absolute_path),
+                                      rule=f"vehicle-declaration.schema.yaml: {err.validator}",
+                                      value=err.message[:160]))
+        if not problems:
+            problems = _declaration_checks(rest, source, None)
+        if problems:
+            raise InputError(problems)
+        return
     validator = jsonschema.Draft202012Validator(vehicle_schema())
     problems = []
     for err in sorted(validator.iter_errors(data), key=lambda e: (list(map(str, e.absolute_path)), e.message)):
