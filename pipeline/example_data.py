@@ -1072,6 +1072,41 @@ def vehicle_data() -> dict:
     }
 
 
+def declaration_vehicle_data() -> dict:
+    """The example's declaration-mode vehicle: the tractor's own declared data (masses, axles, tyres, CdxA,
+    engine, gearbox) and declared auxiliary technologies; the method fixes missions, payloads, semitrailer,
+    auxiliary powers and driver (``schemas/vehicle-declaration.schema.yaml``)."""
+    eng = vehicle_data()
+    axles = [{k: a[k] for k in ("rrc_iso", "fz_iso_n", "twin_tyres", "wheel_inertia_kgm2", "tyre")}
+             for a in eng["axles"][:2]]
+    return {
+        "mode": "declaration",
+        "name": "Synthetic Class-5-like 4x2 tractor, declaration mode",
+        "synthetic": True,
+        "table_version": "current",
+        "category": "tractor",
+        "axle_configuration": "4x2",
+        "tpmlm_kg": 18000.0,
+        "curb_mass_kg": eng["curb_mass_kg"],
+        "cda_m2": eng["cda_m2"],
+        "dynamic_wheel_radius_m": eng["dynamic_wheel_radius_m"],
+        "sleeper_cab": True,
+        "axles": axles,
+        "engine": eng["engine"],
+        "gearbox": eng["gearbox"],
+        "retarder": eng["retarder"],
+        "auxiliaries": {
+            "fan": "Crankshaft mounted - Electronically controlled visco clutch",
+            "steering_pump": "Fixed displacement",
+            "electric_system": "Standard technology",
+            "pneumatic_system": "Medium Supply 1-stage + ESS + AMS",
+            "hvac": "Default",
+        },
+        "adas": {"engine_stop_start": False, "eco_roll": False},
+        "fuel_type": "diesel",
+    }
+
+
 # ==============================================================================================
 # Assembly
 # ==============================================================================================
@@ -1157,6 +1192,9 @@ def build_example() -> dict[str, bytes]:
     # ---- vehicle
     veh = vehicle_data()
     wr.yaml("vehicles/tractor-4x2.yaml", veh, "declared vehicle for the mission simulation (schemas/vehicle.schema.yaml)")
+    wr.yaml("vehicles/tractor-4x2-decl.yaml", declaration_vehicle_data(),
+            "declaration-mode vehicle: declared data only, the method fixes the rest "
+            "(schemas/vehicle-declaration.schema.yaml)")
 
     facts.update(_engine_facts(fl, fm, ex, meas, p), cycles=cyc_facts, vehicle=veh, alt_eta=alt_eta)
     wr.text("README.md", readme_text(facts, p, a, w, wh))
@@ -1243,7 +1281,7 @@ inputs/
   whr/orc1/            burner_bench.csv, whr.yaml
   cycles/              long-haul.vdri, regional-delivery.vdri, urban-delivery.vdri   (missions; VECTO's cycles)
   cycles/other/        time-based-example.vdri, engine-only-example.vdri    (reader examples, not missions)
-  vehicles/            tractor-4x2.yaml
+  vehicles/            tractor-4x2.yaml (engineering mode), tractor-4x2-decl.yaml (declaration mode)
 ```
 
 ## engines/e325 — 12.7 l, 325 kW diesel
@@ -1406,6 +1444,19 @@ shift delays, start at 2 m/s with 0.6 m/s². Driver: acceleration limits like VE
 1.5·…, min 50 km/h), overspeed mode (min 50 km/h, +5 km/h), stop/start off. Missions:
 long-haul (cycle `long-haul`, loadings reference and full), regional-delivery (`regional-delivery`, empty and
 reference), urban-delivery (`urban-delivery`, reference); time step 0.5 s.
+
+## vehicles/tractor-4x2-decl.yaml — the same tractor in declaration mode
+
+Schema `schemas/vehicle-declaration.schema.yaml` (`mode: declaration`, tables `current`). Only declared data:
+category tractor, axle configuration 4x2, technically permissible maximum laden mass 18 000 kg, sleeper cab,
+the tractor's curb mass, CdxA, wheel radius, its two axles' tyres, engine `e325`, gearbox `amt12`, retarder,
+auxiliary technologies (fan: crankshaft mounted, electronically controlled visco clutch; steering pump: fixed
+displacement; electric system: standard technology; pneumatic system: medium supply 1-stage + ESS + AMS; HVAC
+default), no ADAS, diesel. The method fixes the rest (`docs/declaration-mode.md`): group 5, the missions long
+haul and regional delivery and their EMS variants on VECTO's cycles, low and reference payloads, the standard
+semitrailer ST1 (and T2 and dolly for EMS), the cross-wind correction, the auxiliary powers per mission, the
+declaration driver; weighting sub-group 5-LH (sleeper cab, 325 kW). Its record
+`results/declarations/tractor-4x2-decl.json` carries the regulation-weighted CO₂.
 
 **Technology variants** (declared in `config/config.yaml`, derived by the pipeline): high-efficiency
 alternator `alt-hi-eff` with toothed belt; down-speeding gearbox `amt12-dd` (axle 2.53); low rolling

@@ -1006,8 +1006,11 @@ def _fmt(x: float) -> str:
 # Job and vehicle
 
 
-def _convert_vehicle(ctx: _Ctx, vveh: Path) -> tuple[dict, list[FileRecord], dict]:
-    """Vehicle part of the vehicle YAML; returns (yaml part, file records, extras for the job)."""
+def _convert_vehicle(ctx: _Ctx, vveh: Path, declaration: bool = False) -> tuple[dict, list[FileRecord], dict]:
+    """Vehicle part of the vehicle YAML; returns (yaml part, file records, extras for the job).
+
+    ``declaration``: the vehicle of a declaration job (``SavedInDeclMode``): loading and axle load shares are
+    not declared (the method fixes them); the axle configuration and TPMLM go to the extras."""
     data = ctx.load_json(vveh)
     extras: dict[str, Any] = {}
     if data is None:
@@ -1029,11 +1032,16 @@ def _convert_vehicle(ctx: _Ctx, vveh: Path) -> tuple[dict, list[FileRecord], dic
         out["curb_mass_kg"] = curb
     extra = b.num("CurbWeightExtra", default=0.0)
     out["body_trailer_mass_kg"] = extra
-    loading = b.num("Loading", required=True)
-    if loading is not None:
+    loading = b.num("Loading", required=not declaration)
+    if loading is not None and not declaration:
         out["loadings"] = {"reference": loading}
-    b.ignore("MassMax", "technically permissible maximum laden mass [t]; VECTO uses it for the HDV group "
-                        "in declaration mode and as a loading hint only")
+    if declaration:
+        mass_max = b.num("MassMax", required=True)
+        if mass_max is not None:
+            extras["tpmlm_kg"] = mass_max * 1000.0   # VECTO: MassMax [t]
+    else:
+        b.ignore("MassMax", "technically permissible maximum laden mass [t]; VECTO uses it for the HDV group "
+                            "in declaration mode and as a loading hint only")
     b.ignore("LegislativeClass", "declaration-mode vehicle class")
     b.ignore("VehicleHeight", "declaration-mode generic body data")
     b.ignore("Rim", "declaration-mode tyre data")
@@ -1073,7 +1081,10 @@ def _convert_vehicle(ctx: _Ctx, vveh: Path) -> tuple[dict, list[FileRecord], dic
 
     # axles
     ac = b.sub("AxleConfig")
-    ac.ignore("Type", "axle configuration, informational (declaration-mode HDV group)")
+    if declaration:
+        extras["axle_configuration"] = ac.text("Type")
+    else:
+        ac.ignore("Type", "axle configuration, informational (declaration-mode HDV group)")
     axles = ac.raw("Axles")
     if not isinstance(axles, list) or not axles:
         ctx.error(vveh, "AxleConfig.Axles", "must list at least one axle", axles)
@@ -1087,7 +1098,7 @@ def _convert_vehicle(ctx: _Ctx, vveh: Path) -> tuple[dict, list[FileRecord], dic
         twin = bool(ab.flag("TwinTyres", default=False))
         axle: dict[str, Any] = {}
         for keys, target, req in ((("RRCISO",), "rrc_iso", True), (("FzISO",), "fz_iso_n", True),
-                                  (("AxleWeightShare",), "load_share", True)):
+                                  (("AxleWeightShare",), "load_share", not declaration)):
             v = ab.num(*keys, required=req)
             if v is not None:
                 axle[target] = v
@@ -1104,7 +1115,7 @@ def _convert_vehicle(ctx: _Ctx, vveh: Path) -> tuple[dict, list[FileRecord], dic
         out_axles.append(axle)
     ac.report_unknown()
     out["axles"] = out_axles
-    if out_axles:
+    if out_axles and not declaration:
         total = sum(a.get("load_share", 0.0) for a in out_axles)
         if abs(total - 1.0) > 1e-3:
             ctx.error(vveh, "AxleConfig.Axles[*].AxleWeightShare", "axle load shares must sum to 1",
@@ -1198,11 +1209,101 @@ def _parse_pairs(items: Iterable[str], what: str) -> dict[str, str]:
     return out
 
 
+#: Declaration table versions a declaration job can be imported with (``--table-version``; ``auto``: VECTO
+#: 3.0.x job files, ``FileVersion`` <= 2 of the job header, get ``vecto-3.0.1``, later ones ``current``).
+TABLE_VERSIONS = ("current", "vecto-3.0.1")
+#: Auxiliary types of a declaration job's ``Aux`` list -> key of the vehicle file's ``auxiliaries``.
+DECLARATION_AUX_TYPES = {"fan": "fan", "steeringpump": "steering_pump", "hvac": "hvac",
+                         "electricsystem": "electric_system", "pneumaticsystem": "pneumatic_system"}
+
+
+def _header_file_version(path: Path) -> float | None:
+    """``Header.FileVersion`` of a VECTO JSON file (None when absent or unreadable)."""
+    try:
+        header = json.loads(path.read_text(encoding="utf-8-sig")).get("Header") or {}
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, AttributeError):
+        return None
+    v = header.get("FileVersion") if isinstance(header, dict) else None
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+
+
+def _declared_technologies(ctx: _Ctx, job: Path, aux: list) -> dict[str, Any]:
+    """Declared auxiliary technologies of a declaration job's ``Aux`` entries (``Type``, ``Technology``;
+    VECTO 3.0.1 electric systems: ``Custom Technology List`` with ``TechList``)."""
+    out: dict[str, Any] = {}
+    for i, a in enumerate(aux):
+        if not isinstance(a, dict):
+            ctx.error(job, f"Aux[{i}]", "must be a JSON object", a)
+            continue
+        key = DECLARATION_AUX_TYPES.get(_norm(a.get("Type", "")))
+        if key is None:
+            ctx.unsupported(job, f"Aux[{i}].Type", f"declaration auxiliary type {a.get('Type')!r} (mapped: Fan, "
+                                                   "Steering pump, HVAC, Electric System, Pneumatic System)", a)
+            continue
+        if not is_no_file(a.get("Path", "")):
+            ctx.unsupported(job, f"Aux[{i}].Path", "an auxiliary input file in a declaration job", a.get("Path"))
+        tech = a.get("Technology")
+        if key == "electric_system" and _norm(str(tech)) == "customtechnologylist":
+            out[key] = [str(t) for t in a.get("TechList") or []]
+            continue
+        techs = [str(t) for t in tech] if isinstance(tech, list) else [str(tech)] if tech is not None else []
+        if not techs:
+            ctx.error(job, f"Aux[{i}].Technology", "declared technology is given", tech)
+            continue
+        out[key] = techs if key == "steering_pump" and len(techs) > 1 else techs[0]
+    return out
+
+
+def _declaration_vehicle(job: Path, vveh: Path, part: Mapping, extras: Mapping, engine, gearbox,
+                         technologies: Mapping, driver: Mapping, table_version: str) -> dict:
+    """The declaration-mode vehicle file of a declaration job: declared data only
+    (``schemas/vehicle-declaration.schema.yaml``)."""
+    out: dict[str, Any] = {"mode": "declaration",
+                           "name": f"{vveh.stem} (imported from VECTO declaration job {job.name})",
+                           "table_version": table_version}
+    for k in ("category",):
+        if k in part:
+            out[k] = part[k]
+    if extras.get("axle_configuration"):
+        out["axle_configuration"] = extras["axle_configuration"]
+    if "tpmlm_kg" in extras:
+        out["tpmlm_kg"] = extras["tpmlm_kg"]
+    for k in ("curb_mass_kg", "cda_m2", "dynamic_wheel_radius_m"):
+        if k in part:
+            out[k] = part[k]
+    out["axles"] = [{k: a[k] for k in ("rrc_iso", "fz_iso_n", "twin_tyres", "wheel_inertia_kgm2", "tyre") if k in a}
+                    for a in part.get("axles", [])]
+    out["engine"] = engine.id
+    out["gearbox"] = gearbox.id
+    shift = {k: v for k, v in (gearbox.shift or {}).items() if k in ("traction_interruption_s", "min_shift_time_s")}
+    if shift:
+        out["shift"] = shift
+    if "retarder" in part:
+        out["retarder"] = part["retarder"]
+    out["auxiliaries"] = dict(technologies)
+    adas = {}
+    if (driver.get("stop_start") or {}).get("enabled"):
+        adas["engine_stop_start"] = True
+    if (driver.get("overspeed") or {}).get("mode") == "eco-roll":
+        adas["eco_roll"] = True
+    if adas:
+        out["adas"] = adas
+    out["fuel_type"] = engine.yaml.get("fuel_type", "diesel")
+    return out
+
+
 def import_vecto_job(job: str | Path, out_dir: str | Path, search_dirs: Iterable[str | Path] = (),
                      substitutes: Mapping[str, str | Path] | None = None,
                      mission_profiles: Mapping[str, str] | None = None,
-                     overwrite: bool = False, cross_wind_coefficients: str = "current") -> ImportReport:
-    """Convert a VECTO engineering job into an ``inputs/`` folder.
+                     overwrite: bool = False, cross_wind_coefficients: str = "current",
+                     table_version: str = "auto") -> ImportReport:
+    """Convert a VECTO job into an ``inputs/`` folder.
+
+    An engineering job becomes an engineering-mode vehicle with its missions; a declaration job
+    (``SavedInDeclMode: true``) a declaration-mode vehicle (``mode: declaration``) with the declared data
+    only - category, axle configuration, TPMLM, masses, tyres, CdxA, components, auxiliary technologies -
+    and the declaration tables ``table_version`` (``auto``: ``vecto-3.0.1`` for VECTO 3.0.x job files,
+    header ``FileVersion`` <= 2; else ``current``).
 
     Parameters
     ----------
@@ -1258,9 +1359,14 @@ def import_vecto_job(job: str | Path, out_dir: str | Path, search_dirs: Iterable
     if data is None:
         ctx.raise_if_any(context=f"VECTO job {job}")
     b = _Body(ctx, job, data)
-    if b.flag("SavedInDeclMode", default=False):
-        ctx.unsupported(job, "SavedInDeclMode", "declaration-mode jobs (import engineering-mode jobs only; "
-                                                "declaration mode needs VECTO's generic segment data)", True)
+    declaration = bool(b.flag("SavedInDeclMode", default=False))
+    header_version = _header_file_version(job)
+    if table_version == "auto":
+        table_version = "vecto-3.0.1" if isinstance(header_version, (int, float)) and header_version <= 2 \
+            else "current"
+    elif table_version not in TABLE_VERSIONS:
+        ctx.error("command line", "--table-version", f"must be one of auto, {', '.join(TABLE_VERSIONS)}",
+                  table_version)
     if b.flag("EngineOnlyMode", default=False):
         ctx.unsupported(job, "EngineOnlyMode", "engine-only jobs (use 'python -m pipeline engine-only')", True)
     vehicle_id = sanitize_id(job.stem)
@@ -1277,7 +1383,7 @@ def import_vecto_job(job: str | Path, out_dir: str | Path, search_dirs: Iterable
             refs[key] = ctx.resolve(ref, job, key)
     engine = _convert_engine(ctx, refs["EngineFile"]) if refs["EngineFile"] else None
     gearbox = _convert_gearbox(ctx, refs["GearboxFile"], engine) if refs["GearboxFile"] else None
-    veh_part, veh_records, veh_extras = (_convert_vehicle(ctx, refs["VehicleFile"])
+    veh_part, veh_records, veh_extras = (_convert_vehicle(ctx, refs["VehicleFile"], declaration)
                                          if refs["VehicleFile"] else ({}, [], {}))
 
     # vehicle-level settings that touch engine/gearbox
@@ -1318,6 +1424,10 @@ def import_vecto_job(job: str | Path, out_dir: str | Path, search_dirs: Iterable
         auxiliaries.append({"type": "constant", "name": "Padd (VECTO constant auxiliary load)",
                             "power_w": padd})
     aux = b.raw("Aux", default=[])
+    technologies: dict[str, Any] = {}
+    if declaration and isinstance(aux, list):
+        technologies = _declared_technologies(ctx, job, aux)
+        aux = []
     if isinstance(aux, list):
         for i, a in enumerate(aux):
             ident = a.get("ID", i) if isinstance(a, dict) else i
@@ -1416,7 +1526,12 @@ def import_vecto_job(job: str | Path, out_dir: str | Path, search_dirs: Iterable
     cycle_files: dict[str, Path] = {}
     cycle_records: list[FileRecord] = []
     missions = []
-    if not isinstance(cycles, list) or not cycles:
+    if declaration:
+        ctx.note(job, f"declaration job: the missions, cycles, loadings, auxiliary powers and driver are fixed by "
+                      f"the method (table version {table_version}); the job's Cycles {cycles!r}, LAC, "
+                      "OverSpeedEcoRoll and VACC are not carried over")
+        cycles = []
+    elif not isinstance(cycles, list) or not cycles:
         ctx.error(job, "Cycles", "an engineering job must list at least one driving cycle", cycles)
         cycles = []
     for i, ref in enumerate(cycles):
@@ -1460,20 +1575,25 @@ def import_vecto_job(job: str | Path, out_dir: str | Path, search_dirs: Iterable
     assert engine is not None and gearbox is not None  # guaranteed when no violation was recorded
 
     # ---- assemble the vehicle YAML ------------------------------------------------------------------
-    vehicle: dict[str, Any] = {"name": f"{refs['VehicleFile'].stem} (imported from VECTO job {job.name})"}
+    if declaration:
+        vehicle = _declaration_vehicle(job, refs["VehicleFile"], veh_part, veh_extras, engine, gearbox,
+                                       technologies, driver, table_version)
+    vehicle: dict[str, Any] = vehicle if declaration else {
+        "name": f"{refs['VehicleFile'].stem} (imported from VECTO job {job.name})"}
     order = ["category", "curb_mass_kg", "body_trailer_mass_kg", "loadings", "cda_m2",
              "cross_wind_correction", "cross_wind_table", "dynamic_wheel_radius_m", "axles"]
-    vehicle.update({k: veh_part[k] for k in order if k in veh_part})
-    vehicle["engine"] = engine.id
-    vehicle["gearbox"] = gearbox.id
-    if gearbox.shift:
-        vehicle["shift"] = gearbox.shift
-    if "retarder" in veh_part:
-        vehicle["retarder"] = veh_part["retarder"]
-    vehicle["auxiliaries"] = auxiliaries
-    if driver:
-        vehicle["driver"] = driver
-    vehicle["missions"] = missions
+    if not declaration:
+        vehicle.update({k: veh_part[k] for k in order if k in veh_part})
+        vehicle["engine"] = engine.id
+        vehicle["gearbox"] = gearbox.id
+        if gearbox.shift:
+            vehicle["shift"] = gearbox.shift
+        if "retarder" in veh_part:
+            vehicle["retarder"] = veh_part["retarder"]
+        vehicle["auxiliaries"] = auxiliaries
+        if driver:
+            vehicle["driver"] = driver
+        vehicle["missions"] = missions
 
     # ---- plan all outputs ---------------------------------------------------------------------------
     planned: dict[str, bytes] = {}
@@ -1635,6 +1755,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cross-wind-coefficients", choices=sorted(CROSS_WIND_COEFFICIENTS), default="current",
                    help="generic cross-wind coefficients for CdCorrMode CdofVdecl: current VECTO declaration "
                         "data (default) or those of VECTO 3.0.1 (jobs declared with that release)")
+    p.add_argument("--table-version", choices=("auto", *TABLE_VERSIONS), default="auto",
+                   help="declaration tables of an imported declaration job (SavedInDeclMode): auto (default; "
+                        "vecto-3.0.1 for VECTO 3.0.x job files, header FileVersion <= 2, else current), current "
+                        "or vecto-3.0.1")
     return p
 
 
@@ -1645,6 +1769,7 @@ def main(argv: list[str]) -> int:
         substitutes=_parse_pairs(args.substitute, "--substitute"),
         mission_profiles=_parse_pairs(args.mission_profile, "--mission-profile"),
         overwrite=args.overwrite, cross_wind_coefficients=args.cross_wind_coefficients,
+        table_version=args.table_version,
     )
     print(f"imported {report.job} -> {report.out_dir}: vehicle {report.vehicle_id}, engine "
           f"{report.engine_id}, gearbox {report.gearbox_id}, cycles {', '.join(report.cycle_ids)} "

@@ -201,6 +201,7 @@ SIM_CODE_MODULES = [
     "pipeline.models.full_load",
     "pipeline.models.gearbox_loss",
     "pipeline.models.alternator",
+    "pipeline.declaration.expand",
 ]
 
 ENGINES = _ids("engines", "engine.yaml")
@@ -324,7 +325,10 @@ def vehicle_spec(vehicle):
 
 
 def vehicle_runs(vehicle):
-    """(mission, loading) pairs simulated for a vehicle."""
+    """(mission, loading) pairs simulated for a vehicle (declaration mode: those the method fixes)."""
+    plan = declaration_plan(vehicle)
+    if plan is not None:
+        return plan.run_keys()
     spec = vehicle_spec(vehicle)
     return [
         (m["name"], l) for m in spec.get("missions", []) for l in m.get("loadings", [])
@@ -352,6 +356,7 @@ def simulate_inputs(vehicle):
     cycles = sorted({m["cycle"] for m in spec.get("missions", [])})
     for c in cycles:
         files[f"cycle_{c}"] = f"{RESULTS}/cycles/{c}.parquet"
+    files.update(declaration_simulate_inputs(vehicle))
     return files
 
 
@@ -527,3 +532,64 @@ def compare_declarations():
     """Declaration of every vehicle of the comparison (baselines and variants), by name."""
     names = sorted({s["base"] for s in VARIANTS.values()} | set(VARIANTS))
     return {n: f"{RESULTS}/declarations/{n}.json" for n in names}
+
+
+# ----------------------------------------------------------------------------------------------
+# Declaration-mode vehicles (mode: declaration): the method fixes missions, cycles, loadings and auxiliary
+# powers (pipeline.declaration.expand); the job graph takes them from the expansion, the mission cycles
+# from the package data (rules/declaration.smk ingests them).
+
+_DECLARATION_PLANS = {}
+
+
+def declaration_plan(vehicle):
+    """The declaration plan of a declaration-mode vehicle (None for an engineering vehicle).
+
+    Bad declared data (no group, technology not in its table, payload above the permissible masses ...)
+    stops the workflow before any job, with the message naming the vehicle file, field and rule.
+    """
+    if vehicle in _DECLARATION_PLANS:
+        return _DECLARATION_PLANS[vehicle]
+    from pipeline.io.readers import is_declaration_vehicle, read_vehicle_yaml
+    from pipeline.declaration.expand import expand_declaration
+
+    spec = vehicle_spec(vehicle)
+    plan = None
+    if is_declaration_vehicle(spec):
+        path = vehicle_yaml(vehicle)
+        try:
+            data = spec if vehicle in VARIANTS else read_vehicle_yaml(path)
+            plan = expand_declaration(data, path)
+        except InputError as err:
+            raise _workflow_error(err)
+    _DECLARATION_PLANS[vehicle] = plan
+    return plan
+
+
+def _package_file(path):
+    """A package data file as a rule input: the same file in the project's own tree beside the Snakefile,
+    relative to the working directory (as module_files lists the code)."""
+    import pipeline
+
+    rel = Path(path).resolve().relative_to(Path(pipeline.__file__).resolve().parent)
+    return _workdir_relative(str(Path(workflow.basedir, PACKAGE_DIRS["pipeline"], rel)))
+
+
+def declaration_cycles():
+    """Mission cycles of every declaration-mode vehicle: {cycle id: package file}."""
+    out = {}
+    for v in VEHICLES:
+        plan = declaration_plan(v)
+        if plan is not None:
+            out.update({c: _package_file(p) for c, p in plan.cycle_files.items()})
+    return out
+
+
+def declaration_simulate_inputs(vehicle):
+    """Simulation inputs of a declaration-mode vehicle: its mission cycles and the tables the expansion read."""
+    plan = declaration_plan(vehicle)
+    if plan is None:
+        return {}
+    files = {f"cycle_{c}": f"{RESULTS}/declaration/cycles/{c}.parquet" for c in sorted(plan.cycle_files)}
+    files["declaration_tables"] = sorted(_package_file(p) for p in plan.table_paths().values())
+    return files

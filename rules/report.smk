@@ -25,7 +25,7 @@ rule write_declaration_weights:
 rule write_declaration:
     input:
         unpack(declare_inputs),
-        code=module_files("pipeline.stages.declare"),
+        code=module_files("pipeline.stages.declare", "pipeline.declaration.expand"),
     output:
         f"{RESULTS}/declarations/{{vehicle}}.json",
     log:

@@ -109,8 +109,12 @@ def test_yaml_files_match_their_schema(pattern, schema):
     if not schema_path.exists():
         pytest.skip(f"no schemas/{schema} (yet)")
     validator = jsonschema.Draft202012Validator(load_yaml(schema_path))
+    declaration = jsonschema.Draft202012Validator(load_yaml(REPO / "schemas" / "vehicle-declaration.schema.yaml"))
     for f in files:
-        errors = sorted(validator.iter_errors(load_yaml(f)), key=str)
+        data = load_yaml(f)
+        # a declaration-mode vehicle file is validated against its own schema
+        v = declaration if schema == "vehicle.schema.yaml" and data.get("mode") == "declaration" else validator
+        errors = sorted(v.iter_errors(data), key=str)
         assert not errors, f"{f}: {[e.message for e in errors]}"
 
 

@@ -453,11 +453,48 @@ def test_whtc_sub_cycle_factors_without_engineering_factor(class2_job, tmp_path)
     assert "whtc_engineering_factor" not in eng
 
 
-def test_declaration_job_refused(vecto_ref, tmp_path):
-    job = vecto_ref / "Generic Vehicles/Declaration Mode/Class5_Tractor_4x2/Class5_Tractor_DECL.vecto"
+def test_declaration_job_becomes_a_declaration_vehicle(vecto_ref, tmp_path):
+    # the generic Class 5 declaration job misses its gear loss maps and retarder map (MANIFEST.md): the
+    # engineering job's stand-ins complete it; everything declared comes from the job's own files
+    from vecto_jobs import STAND_INS
+
+    from pipeline.declaration.expand import expand_declaration
+    from pipeline.io.readers import read_vehicle_yaml
+
+    folder = vecto_ref / "Generic Vehicles/Declaration Mode/Class5_Tractor_4x2"
+    subs = {k: vecto_ref / v for k, v in STAND_INS["Class5_Tractor_4x2"][1].items()
+            if k.startswith(("Gear_", "Axle_")) or k == "Default.vrlm"}
+    import_vecto_job(folder / "Class5_Tractor_DECL.vecto", tmp_path / "inputs", substitutes=subs)
+    path = tmp_path / "inputs/vehicles/Class5-Tractor-DECL.yaml"
+    # the job gives rdyn 0 (current VECTO derives it from the tyre dimension): the file is refused for it alone
     with pytest.raises(InputError) as exc:
-        import_vecto_job(job, tmp_path / "inputs")
-    assert any(v.column == "SavedInDeclMode" for v in exc.value.violations)
+        read_vehicle_yaml(path)
+    assert [v.column for v in exc.value.violations] == ["dynamic_wheel_radius_m"]
+    veh = load_yaml(path)
+    src = json.loads((folder / "Class5_Tractor.vveh").read_text(encoding="utf-8-sig"))["Body"]
+    job = json.loads((folder / "Class5_Tractor_DECL.vecto").read_text(encoding="utf-8-sig"))["Body"]
+    assert veh["mode"] == "declaration" and veh["table_version"] == "current"   # FileVersion 3 job
+    assert veh["tpmlm_kg"] == src["MassMax"] * 1000 and veh["curb_mass_kg"] == src["CurbWeight"]
+    assert veh["axle_configuration"] == src["AxleConfig"]["Type"] and veh["cda_m2"] == src["CdA"]
+    assert [a["rrc_iso"] for a in veh["axles"]] == [a["RRCISO"] for a in src["AxleConfig"]["Axles"]]
+    techs = {a["Type"]: a["Technology"][0] for a in job["Aux"]}
+    assert veh["auxiliaries"]["fan"] == techs["Fan"]
+    assert veh["auxiliaries"]["steering_pump"] == techs["Steering pump"]
+    assert "missions" not in veh and "loadings" not in veh
+    # the job's steering pump is spelt as older VECTO tables did: the expansion names it and the valid ones
+    with pytest.raises(InputError) as exc:
+        expand_declaration(dict(veh, dynamic_wheel_radius_m=0.492), str(path))
+    hit = [v for v in exc.value.violations if v.column == "auxiliaries.steering_pump"]
+    assert hit and hit[0].file == str(path) and "Fixed displacement elec. controlled" in hit[0].rule
+
+
+def test_301_declaration_job_gets_the_301_tables(tmp_path):
+    job = (Path(__file__).parent / "data/vecto/vecto-3.0.1-12t/Documentation/ReleaseNotes/Vecto_3.0.1.312/src"
+           / "12t Delivery Truck/12t Delivery Truck.vecto")
+    import_vecto_job(job, tmp_path / "inputs")
+    veh = load_yaml(tmp_path / "inputs/vehicles/12t-Delivery-Truck.yaml")
+    assert veh["mode"] == "declaration" and veh["table_version"] == "vecto-3.0.1"
+    assert veh["auxiliaries"]["electric_system"] == []      # Custom Technology List without entries
 
 
 def test_imported_files_pass_the_io_readers(class5):

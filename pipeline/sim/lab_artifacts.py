@@ -68,6 +68,16 @@ def build_lab_artifacts(inputs: Path, out: Path, vehicle_id: str = "tractor-4x2"
         paths["alternator_map"] = ao / "alternator_map.parquet"
         if (ai / "alternator.yaml").exists():
             paths["alternator_yaml"] = ai / "alternator.yaml"
+    if veh.get("mode") == "declaration":
+        # the method fixes the mission cycles: ingest the package's ones
+        from ..declaration.expand import expand_declaration
+
+        plan = expand_declaration(veh, str(inputs / "vehicles" / f"{vehicle_id}.yaml"))
+        for c, src in plan.cycle_files.items():
+            _cli("ingest", "--rule", "ingest_declaration_cycle", "--kind", "cycle", "--input", src,
+                 "--output", out / "declaration" / "cycles" / f"{c}.parquet")
+            paths["cycles"][c] = out / "declaration" / "cycles" / f"{c}.parquet"
+        return paths
     for m in veh["missions"]:
         c = m["cycle"]
         if c not in paths["cycles"]:

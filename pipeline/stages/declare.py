@@ -62,7 +62,7 @@ from ..models.fuel import consumption_per_100km, fuel_record
 from .variants import load_vehicle
 
 CODE_MODULES = ("pipeline.stages.declare", "pipeline.stages.variants", "pipeline.report.chain",
-                "pipeline.provenance", "pipeline.models.fuel")
+                "pipeline.provenance", "pipeline.models.fuel", "pipeline.declaration.expand")
 DECLARATION_VERSION = 1
 SIGNIFICANT_DIGITS = 10
 WEIGHT_SUM_TOLERANCE = 1e-6
@@ -358,6 +358,119 @@ def resolve_weights(
     return used, record
 
 
+REGULATION_WEIGHTS_SOURCE = (
+    "Regulation (EU) 2019/1242 Annex I mission-profile and payload weights of the vehicle's weighting "
+    "group, the shipped table CO2Standards/MissionProfileWeights.csv as it stands (declaration mode, never "
+    "renormalised)"
+)
+
+
+def regulation_weights(plan, engine_rated_power_kw: float | None) -> tuple[dict[tuple[str, str], float], dict]:
+    """Weights of a declaration-mode vehicle: the regulation's table row for its weighting group, applied as
+    they stand to every simulated mission × loading (zero weights included; never renormalised).
+
+    Returns ``(weights, record)`` like :func:`resolve_weights`; for table versions without weights
+    (vecto-3.0.1) every weight is 0 and the record's ``weighting_group`` is None.
+    """
+    from ..declaration.expand import declaration_weights
+
+    w = declaration_weights(plan, engine_rated_power_kw)
+    given = {} if w is None else dict(w.weights)
+    keys = plan.run_keys()
+    missing = sorted(k for k, v in given.items() if v > 0 and k not in keys)
+    if missing:
+        raise InputError(Violation(
+            file=plan.source, column="missions", rule="every mission x loading the regulation weighs is simulated",
+            value=", ".join(f"{m}/{l}" for m, l in missing)))
+    used = {k: float(given.get(k, 0.0)) for k in keys}
+    profile = {(r.mission, r.loading_name): r.mission_profile for r in plan.runs}
+    record = {
+        "source": "regulation",
+        "reference": REGULATION_WEIGHTS_SOURCE if w is not None else
+        f"declaration tables {plan.version}: no mission-profile weights",
+        "weighting_group": None if w is None else w.weighting_group,
+        "renormalised": False,
+        "weight_sum_before_renormalisation": float(sum(used.values())),
+        "weights": [{"mission": m, "mission_profile": profile[(m, l)], "loading": l, "given_weight": used[(m, l)],
+                     "weight": used[(m, l)]} for m, l in sorted(keys)],
+    }
+    return used, record
+
+
+def declaration_mode_record(plan, rows: Mapping[tuple[str, str], Mapping], weights: Mapping[tuple[str, str], float],
+                            weighting: Mapping) -> dict:
+    """The declaration-mode section of the record, shaped after the fields an authority reads in VECTO's
+    manufacturer's records file and customer information file: the declared input data, the vehicle group
+    and weighting group, the table version and every table's SHA-256, per mission × loading its inputs
+    (mission cycle and expanded vehicle settings, each with SHA-256), the method's decisions (payload,
+    standard body and trailers, CdxA, auxiliary powers) and results, and the weighted CO2 with the
+    regulation's weights (Regulation (EU) 2017/2400 Annex IV, 2019/1242 Annex I)."""
+    d = plan.declared
+    tables = [{"file": name, "path": norm_path(str(path)), "sha256": sha256_file(path)}
+              for name, path in sorted(plan.table_paths().items())]
+    runs = []
+    for r in plan.runs:
+        row = rows[(r.mission, r.loading_name)]
+        ld = r.loading
+        co2 = float(row["co2_g_per_km"])
+        payload_t = ld.payload_kg / 1000.0
+        volume = ld.cargo_volume_m3 if plan.version == "current" else 0.0
+        cycle = plan.cycle_files[r.cycle]
+        runs.append({
+            "mission": r.mission, "mission_id": r.mission_id, "mission_profile": r.mission_profile,
+            "loading": r.loading_name,
+            "cycle": {"id": r.cycle, "file": r.cycle_file, "path": norm_path(str(cycle)), "sha256": sha256_file(cycle)},
+            "vehicle_settings_sha256": r.settings_sha256(),
+            "payload_kg": ld.payload_kg, "payload_rule": ld.payload_rule,
+            "vehicle_mass_kg": ld.vehicle_mass_kg, "total_mass_kg": ld.total_mass_kg,
+            "body": ld.body.name if ld.body else None, "trailers": [t.name for t in ld.trailers],
+            "body_trailer_mass_kg": ld.body_trailer_mass_kg,
+            "delta_cdxa_m2": float(ld.delta_cdxa_m2 or 0.0), "cdxa_m2": float(r.vehicle["cda_m2"]),
+            "cross_wind_configuration": r.vehicle["cross_wind_configuration"],
+            "cargo_volume_m3": volume,
+            "auxiliary_powers_w": dict(r.auxiliaries.as_dict(), total_w=r.auxiliaries.total_w),
+            "results": {
+                "distance_km": float(row["distance_km"]), "time_s": float(row["time_s"]),
+                "speed_kmh": float(row["speed_kmh"]), "fc_g_per_km": float(row["fc_g_per_km"]),
+                "fc_map_g_per_km": float(row["fc_map_g_per_km"]) if "fc_map_g_per_km" in row else None,
+                "co2_g_per_km": co2, "co2_g_per_tkm": co2 / payload_t if payload_t > 0 else None,
+                "co2_g_per_m3km": co2 / volume if volume > 0 else None,
+                "e_aux_kwh": float(row["e_aux_kwh"]),
+            },
+            "weight": weights[(r.mission, r.loading_name)],
+        })
+    has_weights = weighting.get("weighting_group") is not None
+    weighted = weighted_co2([{"weight": x["weight"], "co2_g_per_km": x["results"]["co2_g_per_km"],
+                              "fc_g_per_km": x["results"]["fc_g_per_km"], "payload_kg": x["payload_kg"]}
+                             for x in runs])
+    return {
+        "table_version": plan.version,
+        "tables": tables,
+        "vehicle_group": plan.group.group,
+        "segment_table_row": plan.group.table_row,
+        "weighting_group": weighting.get("weighting_group"),
+        "declared": {
+            "category": d["category"], "axle_configuration": d["axle_configuration"],
+            "tpmlm_kg": float(d["tpmlm_kg"]), "curb_mass_kg": float(d["curb_mass_kg"]), "cdxa_m2": float(d["cda_m2"]),
+            "sleeper_cab": d.get("sleeper_cab"), "dynamic_wheel_radius_m": float(d["dynamic_wheel_radius_m"]),
+            "axles": [{"rrc_iso": float(a["rrc_iso"]), "fz_iso_n": float(a["fz_iso_n"]),
+                       "twin_tyres": bool(a.get("twin_tyres", False)), "tyre": a.get("tyre")} for a in d["axles"]],
+            "engine": d["engine"], "gearbox": d["gearbox"],
+            "auxiliary_technologies": {k: v for k, v in sorted(d["auxiliaries"].items())},
+            "adas": {k: bool(v) for k, v in sorted((d.get("adas") or {}).items())},
+            "fuel_type": d.get("fuel_type"),
+        },
+        "runs": runs,
+        "weighted": {
+            "co2_g_per_km": weighted["co2_g_per_km"] if has_weights else None,
+            "co2_g_per_tkm": weighted["co2_g_per_tkm"] if has_weights else None,
+            "payload_t": weighted["payload_t"] if has_weights else None,
+            "weight_sum": weighted["weight_sum"],
+            "renormalised": False,
+        },
+    }
+
+
 _VERDICT_KEYS = ("passed", "pass", "ok")
 _NAME_KEYS = ("name", "check", "id")
 
@@ -575,6 +688,13 @@ def component_record(vehicle: Mapping, artifacts: Mapping[str, tuple[str, dict]]
 # The record
 
 
+#: What a record is, in one sentence per vehicle mode (the report prints it).
+MODE_STATEMENTS = {
+    "engineering": "Engineering run, not a declaration: missions, loadings, auxiliary powers and driver settings "
+                   "were chosen in the vehicle file, not fixed by the certification method.",
+    "declaration": "Declaration mode: vehicle group, missions, payloads, standard bodies and trailers, auxiliary "
+                   "powers and driver follow from the declared data and the regulation tables.",
+}
 #: WHTC correction factor a declaration uses (VECTO: the declared factor of VECTO-Engine, rounded, floored
 #: at 1); simulations record theirs in ``hdv_co2.simulation.whtc_correction_factor`` of the summary.
 DECLARATION_WHTC_FACTOR = "declared"
@@ -622,7 +742,15 @@ def build_declaration(
     problems: list[InputError] = []
     vehicle = load_vehicle(vehicle_path)
     vehicle_id = Path(vehicle_path).name.split(".")[0]
-    runs = vehicle_runs(vehicle)
+    plan = None
+    if vehicle.get("mode") == "declaration":
+        from ..declaration.expand import expand_declaration
+        from ..io.readers import read_vehicle_yaml
+
+        plan = expand_declaration(read_vehicle_yaml(vehicle_path), str(vehicle_path))
+        runs = [(r.mission, r.mission_profile, r.loading_name) for r in plan.runs]
+    else:
+        runs = vehicle_runs(vehicle)
 
     summary, summary_meta = read_artifact_checked(summary_path, SUMMARY_REQUIRED)
     rows = summary_rows(summary, runs, summary_path)
@@ -655,15 +783,24 @@ def build_declaration(
                                     rule="a WHTC correction factor for every mission profile of the vehicle",
                                     value=p) for p in missing_profiles])
 
-    user_weights, user_source = (read_weights_file(weights_path) if weights_path else (None, None))
-    weights, weighting = resolve_weights(runs, vehicle, vehicle_path, user_weights, user_source, weights_path,
-                                         weighting_group, renormalise)
+    if plan is not None:
+        if weights_path or weighting_group or renormalise:
+            raise InputError(Violation(
+                file=vehicle_path, column="mode", value="declaration",
+                rule="the weights of a declaration-mode vehicle are the regulation's (no --weights, "
+                     "--weighting-group or --renormalise; config declaration_weights is for engineering vehicles)"))
+        rated = (artifacts.get("full_load", (None, {}))[1].get("engine") or {}).get("rated_power_kw")
+        weights, weighting = regulation_weights(plan, rated)
+    else:
+        user_weights, user_source = (read_weights_file(weights_path) if weights_path else (None, None))
+        weights, weighting = resolve_weights(runs, vehicle, vehicle_path, user_weights, user_source, weights_path,
+                                             weighting_group, renormalise)
 
     fuel = fuel_of_run(summary_meta, artifacts)
     whtc_column = (summary_meta.get("simulation") or {}).get("whtc_correction_factor_column", "correction_factor")
     if whtc_column not in whtc.columns:
         whtc_column = "correction_factor"
-    cycles = {m["name"]: m["cycle"] for m in vehicle.get("missions", [])}
+    cycles = {m["name"]: m["cycle"] for m in (plan.engineering_vehicle() if plan else vehicle).get("missions", [])}
     results = []
     checks: list[dict] = []
     for mission, profile, loading in runs:
@@ -694,6 +831,10 @@ def build_declaration(
                            "detail": {"expected_g_per_tkm": expect, "relative_difference": rel, "limit": 1e-6}})
 
     kind, reasons = run_type(weighting, summary_meta)
+    if plan is not None and weighting["weighting_group"] is None:
+        kind = "engineering"
+        reasons.append(f"the declaration tables {plan.version} define no mission-profile weights (VECTO 3.0.1 "
+                       "reports every mission and loading without a weighted value)")
     weighted = weighted_co2(results)
     weighted["fuel_consumption_per_100km"] = sum(r["weight"] * r["fuel_consumption_per_100km"] for r in results)
     weighted["definition"] = WEIGHTED_DEFINITION
@@ -741,12 +882,19 @@ def build_declaration(
         direct.append(weights_path)
     raw_inputs, derived = walk_provenance(direct)
 
-    record = {
-        "declaration_version": DECLARATION_VERSION,
-        "run_type": kind,
-        "declared_value": kind == "declaration",
-        "run_type_reasons": reasons,
-        "vehicle": {
+    mode_record = None
+    if plan is not None:
+        mode_record = declaration_mode_record(plan, rows, weights, weighting)
+        vehicle_record = {
+            "id": vehicle_id, "name": vehicle.get("name"), "category": vehicle["category"],
+            "synthetic": bool(vehicle.get("synthetic", False)), "curb_mass_kg": float(vehicle["curb_mass_kg"]),
+            "body_trailer_mass_kg": 0.0, "cda_m2": float(vehicle["cda_m2"]),
+            "dynamic_wheel_radius_m": float(vehicle["dynamic_wheel_radius_m"]),
+            "loadings_kg": {f"{r.mission}/{r.loading_name}": r.loading.payload_kg for r in plan.runs},
+        }
+        component_vehicle = dict(plan.engineering_vehicle(), auxiliaries=[])
+    else:
+        vehicle_record = {
             "id": vehicle_id,
             "name": vehicle.get("name"),
             "category": vehicle["category"],
@@ -756,10 +904,19 @@ def build_declaration(
             "cda_m2": float(vehicle["cda_m2"]),
             "dynamic_wheel_radius_m": float(vehicle["dynamic_wheel_radius_m"]),
             "loadings_kg": {k: float(v) for k, v in vehicle["loadings"].items()},
-            "source": norm_path(vehicle_path),
-            "sha256": sha256_file(vehicle_path),
-        },
-        "components": component_record(vehicle, artifacts),
+        }
+        component_vehicle = vehicle
+    vehicle_record.update({"source": norm_path(vehicle_path), "sha256": sha256_file(vehicle_path)})
+    record = {
+        "declaration_version": DECLARATION_VERSION,
+        "mode": "declaration" if plan is not None else "engineering",
+        "mode_statement": MODE_STATEMENTS["declaration" if plan is not None else "engineering"],
+        "declaration_mode": mode_record,
+        "run_type": kind,
+        "declared_value": kind == "declaration",
+        "run_type_reasons": reasons,
+        "vehicle": vehicle_record,
+        "components": component_record(component_vehicle, artifacts),
         "fuel": fuel,
         "results": results,
         "weighted": weighted,

@@ -180,8 +180,10 @@ def weighting_statement(declaration: Mapping) -> dict[str, str | bool]:
     """
     w = declaration["weighting"]
     group = f", weighting group {w['weighting_group']}" if w.get("weighting_group") else ""
-    regulation = w["source"] == "default" and not w["renormalised"]
-    if w["source"] == "default":
+    regulation = w["source"] in ("default", "regulation") and not w["renormalised"]
+    if w["source"] == "regulation":
+        source = f"the regulation's weights (Regulation (EU) 2019/1242 Annex I){group}, declaration mode"
+    elif w["source"] == "default":
         source = f"default weights of Regulation (EU) 2019/1242 Annex I{group}"
     else:
         source = f"weights given by the user{group} (config declaration_weights)"
@@ -261,6 +263,14 @@ def build_report_context(declaration_path: str, vehicle_path: str, summary_path:
     if declaration["vehicle"]["id"] != vehicle_id:
         problems.append(Violation(file=declaration_path, column="vehicle.id", rule="declaration of the same vehicle",
                                   value=f"{declaration['vehicle']['id']} vs {vehicle_id} ({vehicle_path})"))
+    if declaration.get("mode") == "declaration":
+        # the method fixed the missions: take them from the record
+        missions: dict[str, dict] = {}
+        for res in declaration["results"]:
+            m = missions.setdefault(res["mission"], {"name": res["mission"], "cycle": res["cycle"],
+                                                     "mission_profile": res["mission_profile"], "loadings": []})
+            m["loadings"].append(res["loading"])
+        vehicle = dict(vehicle, missions=list(missions.values()))
     runs = vehicle_runs(vehicle)
     summary, summary_meta = read_artifact_checked(summary_path, SUMMARY_REQUIRED)
     rows = summary_rows(summary, runs, summary_path)
@@ -557,6 +567,9 @@ def build_report_context(declaration_path: str, vehicle_path: str, summary_path:
         "weighting": declaration["weighting"],
         "weighting_text": weighting_ctx,
         "run_type": declaration["run_type"],
+        "mode": declaration["mode"],
+        "mode_statement": declaration["mode_statement"],
+        "declaration_mode": declaration["declaration_mode"],
         "declared_value": declaration["declared_value"],
         "run_type_reasons": declaration["run_type_reasons"],
         "all_checks_passed": declaration["all_checks_passed"],
