@@ -567,7 +567,7 @@ def declaration_plan(vehicle):
 
 
 def _package_file(path):
-    """A package data file as a rule input: the same file in the project's own tree beside the Snakefile,
+    """A package data file as an input of a job, the same file in the project's own tree beside the Snakefile,
     relative to the working directory (as module_files lists the code)."""
     import pipeline
 
