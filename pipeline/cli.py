@@ -31,7 +31,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "simulate": ("pipeline.stages.simulate", "simulate a vehicle over its missions and loadings"),
     "engine-only": ("pipeline.stages.simulate", "fuel for an engine speed/torque trace (engine-only mode)"),
     "compile-kernel": ("pipeline.stages.simulate", "compile the simulation loop once into numba's on-disk cache"),
-    "import-vecto": ("pipeline.vecto_import", "convert a VECTO engineering job into an inputs/ folder"),
+    "import-vecto": ("pipeline.vecto_import", "convert a VECTO engineering or declaration job into an inputs/ folder"),
     "derive-variant": ("pipeline.stages.variants", "write a technology variant of a vehicle (config overrides)"),
     # declaration and reports (issue 4)
     "declaration-weights": ("pipeline.stages.weights", "write a vehicle's configured declaration weights"),
@@ -94,7 +94,8 @@ DESCRIPTIONS: dict[str, str] = {
         "map with the engine's inertia and full-load limit, and the WHTC factor of one mission profile."),
     "import-vecto": (
         "Convert a VECTO engineering job (.vecto) and every file it references into an inputs/ folder (engines/, "
-        "gearboxes/, cycles/, vehicles/), with IMPORT.md listing every file and how it was converted."),
+        "gearboxes/, cycles/, vehicles/), with IMPORT.md listing every file and how it was converted; a "
+        "declaration job (SavedInDeclMode) becomes a declaration-mode vehicle with its declared data only."),
     "derive-variant": (
         "Write a technology variant of a vehicle: the baseline's YAML with the given overrides (dotted keys "
         "such as axles.0.rrc_iso reach into lists), validated against the vehicle schema, with its provenance "
