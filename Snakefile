@@ -31,6 +31,7 @@ os.environ.update({INPUTS_ROOT_ENV: INPUTS, RESULTS_ROOT_ENV: RESULTS})
 include: "rules/lab.smk"
 include: "rules/simulate.smk"
 include: "rules/report.smk"
+include: "rules/fleet.smk"
 
 
 rule all:

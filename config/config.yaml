@@ -7,6 +7,12 @@ results: results
 # Vehicles to simulate (ids of inputs/vehicles/<id>.yaml); empty = every vehicle found.
 vehicles: []
 
+# Fleets to simulate (ids of inputs/fleets/<id>.yaml); empty = every fleet found.
+fleets: []
+
+# Vehicles simulated by one job (the vehicle files and variants in batches of their own, each fleet in its own).
+batch_size: 25
+
 # Fuel-map policy outside the convex hull of the measured points: error | clamp | linear.
 fuel_map_extrapolation: clamp
 

@@ -29,6 +29,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "fit-loss-map": ("pipeline.stages.lab", "complete gearbox/axle loss maps per gear"),
     # simulation stage (issue 3)
     "simulate": ("pipeline.stages.simulate", "simulate a vehicle over its missions and loadings"),
+    "simulate-batch": ("pipeline.stages.batch", "simulate a batch of vehicles (files or fleet members) in one process"),
     "engine-only": ("pipeline.stages.simulate", "fuel for an engine speed/torque trace (engine-only mode)"),
     "compile-kernel": ("pipeline.stages.simulate", "compile the simulation loop once into numba's on-disk cache"),
     "import-vecto": ("pipeline.vecto_import", "convert a VECTO engineering job into an inputs/ folder"),
@@ -38,6 +39,10 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "declare": ("pipeline.stages.declare", "declaration record (JSON) of a vehicle"),
     "report": ("pipeline.stages.report", "self-contained HTML audit report of a vehicle"),
     "compare": ("pipeline.stages.report", "comparison of technology variants against their baseline"),
+    # fleets
+    "fleet-dataset": ("pipeline.stages.fleet_results", "a fleet's summaries as one Parquet dataset partitioned by vehicle"),
+    "fleet-report": ("pipeline.stages.fleet_results", "HTML report of a fleet: CO2 distribution, technology effects"),
+    "make-fleet": ("pipeline.fleet_generator", "write a synthetic fleet of N vehicles (inputs folder) for benchmarks"),
     "verify": ("pipeline.verify", "re-hash the inputs recorded by a results folder's artifacts (audit); exit 2 on mismatch"),
     # example data
     "make-example": ("pipeline.example_data", "(re)generate the synthetic example data set"),
@@ -89,6 +94,14 @@ DESCRIPTIONS: dict[str, str] = {
         "Writes one modal (per time step) Parquet file per run and the summary with the checks (energy balance, "
         "distance, full load, fuel map); prints one progress line per run and exits with code 1 if a run fails "
         "a check or cannot finish its cycle."),
+    "simulate-batch": (
+        "Simulate a batch of vehicles in one process, each over every mission and loading, as simulate does one: "
+        "vehicle files (--vehicle) or vehicles of a fleet (--fleet with --member, expanded from the fleet file's "
+        "base vehicles and technology options). Start-up (Python, numba's compiled loop) is paid once per batch "
+        "and lab artifacts shared by the vehicles are read once. Writes <out>/<vehicle>/summary.parquet (and the "
+        "modal files) per vehicle, the whole folder only when every vehicle is done; bad input of any vehicle "
+        "stops the batch before it simulates (exit code 2, every problem listed), a failed check ends it with "
+        "exit code 1 naming the vehicle."),
     "engine-only": (
         "Fuel for a measured engine speed/torque trace (engine-only mode, VECTO's engine-only cycle): the fuel "
         "map with the engine's inertia and full-load limit, and the WHTC factor of one mission profile."),
@@ -121,6 +134,25 @@ DESCRIPTIONS: dict[str, str] = {
         "of Tables 6 and 7 of the TU Graz study). With --declaration, the page also shows each vehicle's "
         "declared (mission-profile-weighted) CO2 and which weights gave it. Writes the comparison table "
         "(Parquet) and a self-contained HTML page; bad inputs end with exit code 2 and every violation listed."),
+    "fleet-dataset": (
+        "Collect the summaries the simulation batches wrote for a fleet's vehicles into one Parquet dataset "
+        "partitioned by vehicle (hive style: <out>/vehicle=<id>/part-0.parquet, one row per mission and loading, "
+        "with the vehicle's base and technology choices as columns) that pyarrow, pandas and DuckDB read as one "
+        "table, and a table of one row per vehicle with its mission-profile-weighted CO2 (Regulation (EU) "
+        "2019/1242 Annex I weights, renormalised over the simulated runs). A vehicle of the fleet without its "
+        "summary, or a folder of a vehicle not in the fleet, stops it with every problem listed (exit code 2)."),
+    "fleet-report": (
+        "Render the HTML report of a fleet from its dataset: the distribution of the weighted CO2 over the "
+        "vehicles and per mission and loading, each technology choice's effect across the fleet (the change "
+        "against its option's base choice of every pair of vehicles differing only in that option, mean, minimum "
+        "and maximum; the form of Tables 6 and 7 of the TU Graz study) and the best combinations. Also writes "
+        "the effects as a Parquet table. Self-contained page: no scripts, no external resources."),
+    "make-fleet": (
+        "Write a synthetic fleet of N vehicles for benchmarks: a copy of the bundled example's components and "
+        "cycles in --out (an inputs folder), with no vehicle files of its own, and a fleet file fleets/<id>.yaml "
+        "whose technology options (tyres, axle ratio, alternator, auxiliaries, driver assistance, aerodynamics) "
+        "are crossed with base vehicles of different masses; a deterministic sample keeps exactly N vehicles, each "
+        "with 3 missions x 2 loadings. Deterministic: the same N and seed give the same bytes."),
     "make-example": (
         "Regenerate the synthetic example data set of inputs/ (components, vehicles, VECTO's mission cycles); "
         "deterministic, so --check can tell whether a checked-in copy is up to date."),

@@ -1077,6 +1077,41 @@ def vehicle_data() -> dict:
 # ==============================================================================================
 
 
+#: Rolling-resistance coefficients of the fleet's low-RRC tyres per axle (-15 % on every axle, seed §4.8;
+#: the config's low-RRC variant uses the same values). [-]
+LOW_RRC_ISO = (0.0047, 0.0055, 0.0047, 0.0047, 0.0047)
+#: Axle ratio of the fleet's down-speeding choice (seed §4.6.4, Table 6; gearbox amt12-dd has it too). [-]
+DOWNSPEED_AXLE_RATIO = 2.53
+
+
+def fleet_data(veh: dict) -> dict:
+    """The example fleet ``fleets/tractor-4x2-options.yaml``: four technology options of the tractor, two
+    choices each (16 vehicles): tyres, axle ratio, alternator, predictive driver assistance."""
+    assert len(veh["axles"]) == len(LOW_RRC_ISO)
+    return {
+        "description": "fuel-saving technologies of the 4x2 tractor (TU Graz 2014 study, sections 4.3.4, 4.6.4, "
+                       "4.8 and 4.10.3)",
+        "synthetic": True,
+        "base": "tractor-4x2",
+        "options": {
+            "tyres": {"description": "rolling resistance of the tyres, -15 % on every axle (section 4.8)",
+                      "choices": {"standard": {},
+                                  "low-rrc": {f"axles.{i}.rrc_iso": r for i, r in enumerate(LOW_RRC_ISO)}}},
+            "axle": {"description": "axle ratio, lower for engine down-speeding (section 4.6.4)",
+                     "choices": {"std-ratio": {}, "downspeed": {"axle_ratio": DOWNSPEED_AXLE_RATIO}}},
+            "alternator": {"description": "high-efficiency alternator with toothed belt (section 4.3.4.2)",
+                           "choices": {"alt-std": {}, "alt-hi-eff": {"alternator": "alt-hi-eff"}}},
+            "adas": {"description": "predictive driver assistance: look-ahead coasting and eco-roll (section 4.10.3); "
+                                    "none = both off",
+                     "base": "none",
+                     "choices": {"none": {"driver.look_ahead_coasting.enabled": False,
+                                          "driver.overspeed.mode": "off"},
+                                 "predictive": {"driver.look_ahead_coasting.enabled": True,
+                                                "driver.overspeed.mode": "eco-roll"}}},
+        },
+    }
+
+
 def build_example() -> dict[str, bytes]:
     """Generate every file of the example data set (relative path -> bytes); nothing is written."""
     wr = _Writer()
@@ -1157,6 +1192,9 @@ def build_example() -> dict[str, bytes]:
     # ---- vehicle
     veh = vehicle_data()
     wr.yaml("vehicles/tractor-4x2.yaml", veh, "declared vehicle for the mission simulation (schemas/vehicle.schema.yaml)")
+
+    wr.yaml("fleets/tractor-4x2-options.yaml", fleet_data(veh),
+            "declared fleet: every combination of one choice per technology option (schemas/fleet.schema.yaml)")
 
     facts.update(_engine_facts(fl, fm, ex, meas, p), cycles=cyc_facts, vehicle=veh, alt_eta=alt_eta)
     wr.text("README.md", readme_text(facts, p, a, w, wh))
@@ -1244,6 +1282,7 @@ inputs/
   cycles/              long-haul.vdri, regional-delivery.vdri, urban-delivery.vdri   (missions; VECTO's cycles)
   cycles/other/        time-based-example.vdri, engine-only-example.vdri    (reader examples, not missions)
   vehicles/            tractor-4x2.yaml
+  fleets/              tractor-4x2-options.yaml   (16 technology combinations of the tractor)
 ```
 
 ## engines/e325 — 12.7 l, 325 kW diesel
@@ -1410,6 +1449,15 @@ reference), urban-delivery (`urban-delivery`, reference); time step 0.5 s.
 **Technology variants** (declared in `config/config.yaml`, derived by the pipeline): high-efficiency
 alternator `alt-hi-eff` with toothed belt; down-speeding gearbox `amt12-dd` (axle 2.53); low rolling
 resistance tyres (RRC overrides only, no extra files).
+
+## fleets/tractor-4x2-options.yaml — technology options of the tractor
+
+Schema `schemas/fleet.schema.yaml`. Base vehicle `tractor-4x2` crossed with four options of two choices each
+(2 × 2 × 2 × 2 = 16 vehicles, ids `tractor-4x2-<tyres>-<axle>-<alternator>-<adas>`): tyres `standard` or
+`low-rrc` (RRC −15 % on every axle: {", ".join(f"{r}" for r in LOW_RRC_ISO)}), axle `std-ratio` (gearbox's
+2.64) or `downspeed` ({DOWNSPEED_AXLE_RATIO}), alternator `alt-std` or `alt-hi-eff`, ADAS `none` (look-ahead
+coasting and overspeed off) or `predictive` (look-ahead coasting on, eco-roll). The workflow simulates the
+fleet in batches and writes the results as one Parquet dataset with a fleet report (`docs/fleets.md`).
 
 ## Plausibility checks
 

@@ -6,6 +6,7 @@ import re
 import shlex
 from pathlib import Path
 
+from pipeline import fleet as fleets
 from pipeline import workflow as study
 from pipeline.errors import InputError
 from pipeline.io.readers import read_whr_yaml
@@ -331,35 +332,142 @@ def vehicle_runs(vehicle):
     ]
 
 
-def simulate_inputs(vehicle):
-    """Named inputs of the simulation job of one vehicle."""
-    spec = vehicle_spec(vehicle)
-    eng, gbx = spec.get("engine"), spec.get("gearbox")
-    files = {
-        "vehicle": vehicle_yaml(vehicle),
-        "fuel_map": f"{RESULTS}/engines/{eng}/fuel_map.parquet",
-        "full_load": f"{RESULTS}/engines/{eng}/full_load.parquet",
-        "whtc_by_mission": f"{RESULTS}/engines/{eng}/whtc_by_mission.parquet",
-        "loss_map": f"{RESULTS}/gearboxes/{gbx}/loss_map.parquet",
-    }
-    if spec.get("alternator"):
-        files["alternator_map"] = (
-            f"{RESULTS}/alternators/{spec['alternator']}/alternator_map.parquet"
+# ----------------------------------------------------------------------------------------------
+# Fleets (inputs/fleets/<id>.yaml, pipeline.fleet) and simulation batches
+
+
+def _load_fleets():
+    """The selected fleets, expanded; every problem of every fleet file at once."""
+    found = fleets.fleet_ids(INPUTS)
+    selected = list(config.get("fleets") or found)
+    missing = sorted(set(selected) - set(found))
+    if missing:
+        raise WorkflowError(
+            f"config fleets not found below {INPUTS}/{fleets.FLEETS_DIR}: {', '.join(missing)}"
         )
-        drive = Path(INPUTS) / "alternators" / spec["alternator"] / "alternator.yaml"
-        if drive.exists():
-            files["alternator_yaml"] = str(drive)
-    cycles = sorted({m["cycle"] for m in spec.get("missions", [])})
-    for c in cycles:
-        files[f"cycle_{c}"] = f"{RESULTS}/cycles/{c}.parquet"
+    problems, out = [], {}
+    for fid in selected:
+        path = str(fleets.fleet_path(INPUTS, fid))
+        try:
+            fleet = fleets.load_fleet(path, INPUTS)
+        except InputError as err:
+            problems += err.violations
+            continue
+        checked = set()
+        for m in fleet.members:
+            try:
+                spec = fleets.member_data(fleet, m)
+            except InputError as err:
+                problems += err.violations
+                continue
+            # component ids and cycles of a member, checked once per distinct combination
+            key = json.dumps(
+                {
+                    k: spec.get(k)
+                    for k in ("engine", "gearbox", "alternator", "whr", "missions")
+                },
+                sort_keys=True,
+            )
+            if key not in checked:
+                checked.add(key)
+                problems += study.check_vehicle_refs(
+                    spec, f"{path} (vehicle {m.id})", INPUTS
+                )
+        out[fid] = fleet
+    if problems:
+        raise _workflow_error(InputError(problems, context="fleets"))
+    return out
+
+
+FLEETS = _load_fleets()
+BATCH_SIZE = int(config.get("batch_size", fleets.DEFAULT_BATCH_SIZE))
+# batch name -> vehicle ids (the vehicle files and variants of the study)
+VEHICLE_BATCHES = dict(
+    zip(
+        fleets.batch_names("batch", -(-len(VEHICLES) // BATCH_SIZE)),
+        fleets.batches(VEHICLES, BATCH_SIZE),
+    )
+)
+BATCH_OF = {v: b for b, vs in VEHICLE_BATCHES.items() for v in vs}
+# batch name -> (fleet id, member ids)
+FLEET_BATCHES = {}
+for _fid, _fleet in FLEETS.items():
+    _groups = fleets.batches([m.id for m in _fleet.members], BATCH_SIZE)
+    for _name, _ids in zip(fleets.batch_names(f"fleet-{_fid}", len(_groups)), _groups):
+        FLEET_BATCHES[_name] = (_fid, _ids)
+BATCH_RE = "|".join(re.escape(b) for b in [*VEHICLE_BATCHES, *FLEET_BATCHES]) or "(?!)"
+FLEET_RE = "|".join(re.escape(f) for f in FLEETS) or "(?!)"
+
+
+def simulation_dir(vehicle):
+    """Folder written by the simulation batch of a vehicle file or variant."""
+    return f"{RESULTS}/simulation/{BATCH_OF[vehicle]}"
+
+
+def summary_file(vehicle):
+    """summary.parquet of a vehicle, inside its batch's folder."""
+    return f"{simulation_dir(vehicle)}/{vehicle}/summary.parquet"
+
+
+def modal_files(vehicle):
+    return [
+        f"{simulation_dir(vehicle)}/{vehicle}/{m}.{l}.modal.parquet"
+        for m, l in vehicle_runs(vehicle)
+    ]
+
+
+def fleet_batch_dirs(fleet):
+    return [
+        f"{RESULTS}/simulation/{b}" for b, (f, _) in FLEET_BATCHES.items() if f == fleet
+    ]
+
+
+def _member_specs(fleet, ids):
+    fl = FLEETS[fleet]
+    by_id = {m.id: m for m in fl.members}
+    return [fleets.member_data(fl, by_id[i]) for i in ids]
+
+
+def batch_inputs(wildcards):
+    """Named inputs of a simulation batch: vehicle files (or fleet file and base vehicles), lab artifacts."""
+    b = wildcards.batch
+    if b in VEHICLE_BATCHES:
+        ids = VEHICLE_BATCHES[b]
+        specs = [vehicle_spec(v) for v in ids]
+        files = {"vehicles": [vehicle_yaml(v) for v in ids]}
+    else:
+        fid, ids = FLEET_BATCHES[b]
+        specs = _member_specs(fid, ids)
+        members = {m.id: m for m in FLEETS[fid].members}
+        files = {
+            "fleet": str(fleets.fleet_path(INPUTS, fid)),
+            "vehicles": sorted({members[i].base_path for i in ids}),
+        }
+    lab = set()
+    for spec in specs:
+        lab.update(fleets.simulation_inputs(spec, RESULTS, INPUTS).values())
+    files["lab"] = sorted(lab)
     return files
 
 
-def simulate_outputs_modal(vehicle):
-    return [
-        f"{RESULTS}/simulation/{vehicle}/{m}.{l}.modal.parquet"
-        for m, l in vehicle_runs(vehicle)
+def batch_args(wildcards):
+    """Options of the simulate-batch subcommand naming the batch's vehicles."""
+    b = wildcards.batch
+    args = [
+        f"--results-root {shlex.quote(RESULTS)} --inputs-root {shlex.quote(INPUTS)}",
+        f"--whtc-correction-factor {config['whtc_correction_factor']}",
     ]
+    if b in VEHICLE_BATCHES:
+        args += [
+            f"--vehicle {shlex.quote(vehicle_yaml(v))}" for v in VEHICLE_BATCHES[b]
+        ]
+    else:
+        fid, ids = FLEET_BATCHES[b]
+        args.append(f"--fleet {shlex.quote(str(fleets.fleet_path(INPUTS, fid)))}")
+        args += [f"--member {i}" for i in ids]
+        if FLEETS[fid].modal:
+            args.append("--modal")
+    return " ".join(args)
 
 
 def component_artifacts(vehicle):
@@ -427,35 +535,19 @@ def chain_targets():
 
 def all_targets():
     out = lab_targets() + chain_targets()
+    out += [f"{RESULTS}/simulation/{b}" for b in VEHICLE_BATCHES]
     for v in VEHICLES:
-        out.append(f"{RESULTS}/simulation/{v}/summary.parquet")
         out.append(f"{RESULTS}/declarations/{v}.json")
         out.append(f"{RESULTS}/reports/{v}.html")
     if VARIANTS:
         out += [f"{RESULTS}/comparison.parquet", f"{RESULTS}/reports/comparison.html"]
+    for f in FLEETS:
+        out += [
+            f"{RESULTS}/fleet/{f}/summary",
+            f"{RESULTS}/fleet/{f}/vehicles.parquet",
+            f"{RESULTS}/reports/fleets/{f}.html",
+        ]
     return out
-
-
-def simulate_args(wildcards, input):
-    """Command-line options naming each input of the simulate subcommand."""
-    args = [
-        f"--vehicle {input.vehicle}",
-        f"--fuel-map {input.fuel_map}",
-        f"--full-load {input.full_load}",
-        f"--loss-map {input.loss_map}",
-        f"--whtc-by-mission {input.whtc_by_mission}",
-        f"--whtc-correction-factor {config['whtc_correction_factor']}",
-    ]
-    if "alternator_map" in input.keys():
-        args.append(f"--alternator-map {input.alternator_map}")
-    if "alternator_yaml" in input.keys():
-        args.append(f"--alternator-yaml {input.alternator_yaml}")
-    args += [
-        f"--cycle {k[len('cycle_'):]}={v}"
-        for k, v in input.items()
-        if k.startswith("cycle_")
-    ]
-    return " ".join(args)
 
 
 def declare_inputs(wildcards):
@@ -463,7 +555,7 @@ def declare_inputs(wildcards):
     eng = spec.get("engine")
     files = {
         "vehicle": vehicle_yaml(wildcards.vehicle),
-        "summary": f"{RESULTS}/simulation/{wildcards.vehicle}/summary.parquet",
+        "simulation": simulation_dir(wildcards.vehicle),
         "whtc_by_mission": f"{RESULTS}/engines/{eng}/whtc_by_mission.parquet",
         "artifacts": component_artifacts(wildcards.vehicle),
         "weights": declaration_weights_file(wildcards),
@@ -481,7 +573,8 @@ def declaration_weights_file(wildcards):
 
 
 def declare_args(wildcards, input):
-    args = [f"--artifact {a}" for a in input.artifacts]
+    args = [f"--summary {shlex.quote(summary_file(wildcards.vehicle))}"]
+    args += [f"--artifact {a}" for a in input.artifacts]
     args += [f"--weights {w}" for w in input.weights]
     if "whtc_correction" in input.keys():
         args.append(f"--whtc-correction {input.whtc_correction}")
@@ -491,15 +584,15 @@ def declare_args(wildcards, input):
 def report_inputs(wildcards):
     files = declare_inputs(wildcards)
     files["declaration"] = f"{RESULTS}/declarations/{wildcards.vehicle}.json"
-    files["modal"] = simulate_outputs_modal(wildcards.vehicle)
     return files
 
 
 def report_args(wildcards, input):
     description = VARIANTS.get(wildcards.vehicle, {}).get("description")
     return " ".join(
-        [f"--artifact {a}" for a in input.artifacts]
-        + [f"--modal {m}" for m in input.modal]
+        [f"--summary {shlex.quote(summary_file(wildcards.vehicle))}"]
+        + [f"--artifact {a}" for a in input.artifacts]
+        + [f"--modal {shlex.quote(m)}" for m in modal_files(wildcards.vehicle)]
         + ([f"--description {shlex.quote(description)}"] if description else [])
     )
 
@@ -507,12 +600,10 @@ def report_args(wildcards, input):
 def compare_args(wildcards):
     """--baseline/--variant options of the comparison: each variant with its baseline."""
     args = [
-        f"--baseline {b}={RESULTS}/simulation/{b}/summary.parquet"
+        f"--baseline {b}={summary_file(b)}"
         for b in sorted({s["base"] for s in VARIANTS.values()})
     ]
-    args += [
-        f"--variant {n}={RESULTS}/simulation/{n}/summary.parquet" for n in VARIANTS
-    ]
+    args += [f"--variant {n}={summary_file(n)}" for n in VARIANTS]
     args += [f"--variant-base {n}={spec['base']}" for n, spec in VARIANTS.items()]
     args += [
         f"--description {n}={shlex.quote(spec['description'])}"

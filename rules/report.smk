@@ -37,7 +37,7 @@ rule write_declaration:
     params:
         args=declare_args,
     shell:
-        "python -m pipeline declare --vehicle {input.vehicle:q} --summary {input.summary:q} "
+        "python -m pipeline declare --vehicle {input.vehicle:q} "
         "--whtc-by-mission {input.whtc_by_mission:q} {params.args} "
         "--out {output:q} 2> {log:q} || (cat {log:q} >&2; exit 1)"
 
@@ -71,15 +71,13 @@ rule render_report:
         args=report_args,
     shell:
         "python -m pipeline report --declaration {input.declaration:q} --vehicle {input.vehicle:q} "
-        "--summary {input.summary:q} {params.args} --out {output.html:q} --plots-dir {output.plots:q} "
+        "{params.args} --out {output.html:q} --plots-dir {output.plots:q} "
         "2> {log:q} || (cat {log:q} >&2; exit 1)"
 
 
 rule compare_variants:
     input:
-        summaries=lambda wildcards: [
-            f"{RESULTS}/simulation/{v}/summary.parquet" for v in VEHICLES
-        ],
+        simulations=lambda wildcards: sorted({simulation_dir(v) for v in VEHICLES}),
         declarations=lambda wildcards: list(compare_declarations().values()),
         code=REPORT_CODE,
     output:

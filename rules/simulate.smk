@@ -1,8 +1,14 @@
-# Simulation stage (issue 3): every mission x loading of a vehicle in one job (batching; each run is
-# ~0.05 s, far below a job's start-up cost). One rule per vehicle because the set of modal outputs
-# depends on the vehicle's missions.
+# Simulation stage: vehicles simulated in batches (config batch_size), every mission x loading of each
+# vehicle, one job per batch: a run takes ~0.1 s, far below a job's start-up cost (Python, numba's loop).
+# A batch writes one folder holding a sub-folder per vehicle, so the rule stays generic whatever the
+# vehicles' missions.
 
-SIM_CODE = module_files("pipeline.stages.simulate", *SIM_CODE_MODULES)
+SIM_CODE = module_files(
+    "pipeline.stages.simulate",
+    "pipeline.stages.batch",
+    "pipeline.fleet",
+    *SIM_CODE_MODULES,
+)
 
 
 rule compile_kernel:
@@ -42,27 +48,25 @@ rule derive_variant:
         "--overrides {params.overrides:q} --out {output:q} 2> {log:q} || (cat {log:q} >&2; exit 1)"
 
 
-for _vehicle in VEHICLES:
-
-    rule:
-        name:
-            f"simulate_vehicle_{_vehicle.replace('-', '_')}"
-        input:
-            **simulate_inputs(_vehicle),
-            code=SIM_CODE,
-            kernel=rules.compile_kernel.output[0],
-        output:
-            summary=f"{RESULTS}/simulation/{_vehicle}/summary.parquet",
-            modal=simulate_outputs_modal(_vehicle),
-        log:
-            f"{RESULTS}/logs/simulate_vehicle/{_vehicle}.log",
-        benchmark:
-            f"{RESULTS}/benchmarks/simulate_vehicle/{_vehicle}.tsv"
-        conda:
-            "../envs/pipeline.yaml"
-        params:
-            args=simulate_args,
-            modal_dir=lambda wildcards, output: os.path.dirname(output.summary),
-        shell:
-            "python -m pipeline simulate {params.args} --summary-out {output.summary:q} "
-            "--modal-dir {params.modal_dir:q} 2> {log:q} || (cat {log:q} >&2; exit 1)"
+rule simulate_batch:
+    # a batch of vehicles (config batch_size) in one job: vehicle files and variants (batch-NNN) or the
+    # vehicles of a fleet (fleet-<fleet>-NNN); one folder <vehicle>/ per vehicle with its summary (and modal files)
+    input:
+        unpack(batch_inputs),
+        code=SIM_CODE,
+        kernel=rules.compile_kernel.output[0],
+    output:
+        directory(f"{RESULTS}/simulation/{{batch}}"),
+    log:
+        f"{RESULTS}/logs/simulate_batch/{{batch}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/simulate_batch/{{batch}}.tsv"
+    wildcard_constraints:
+        batch=BATCH_RE,
+    conda:
+        "../envs/pipeline.yaml"
+    params:
+        args=batch_args,
+    shell:
+        "python -m pipeline simulate-batch {params.args} --out {output:q} 2> {log:q} "
+        "|| (cat {log:q} >&2; exit 1)"

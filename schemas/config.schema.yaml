@@ -18,6 +18,18 @@ properties:
     default: []
     items: {type: string, pattern: "^[A-Za-z0-9-]+$"}
     description: vehicle ids to simulate; empty = all vehicles found below inputs/vehicles
+  fleets:
+    type: array
+    default: []
+    items: {type: string, pattern: "^[A-Za-z0-9-]+$"}
+    description: fleet ids to simulate (inputs/fleets/<id>.yaml); empty = all fleets found
+  batch_size:
+    type: integer
+    minimum: 1
+    default: 25
+    description: >-
+      vehicles simulated by one job (Python and the compiled simulation loop are loaded once per job);
+      the vehicle files and variants form batches of their own, each fleet its own
   fuel_map_extrapolation:
     type: string
     enum: [error, clamp, linear]

@@ -29,7 +29,8 @@ def test_imported_job_runs_to_completion(vecto_ref, tmp_path, job_name):
     assert proc.returncode == 0, proc.stderr
     results = tmp_path / "results"
     vehicles = sorted(p.stem for p in (inputs / "vehicles").glob("*.yaml"))
-    targets = [str(results / "simulation" / v / "summary.parquet") for v in vehicles]
+    # every vehicle of the job in the first simulation batch (config batch_size 25)
+    targets = [str(results / "simulation" / "batch-001")]
     proc = subprocess.run(
         [sys.executable, "-m", "snakemake", "--cores", "2", "--config", f"inputs={inputs}", f"results={results}",
          "--", *targets],
@@ -37,7 +38,7 @@ def test_imported_job_runs_to_completion(vecto_ref, tmp_path, job_name):
     )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     for v in vehicles:
-        summary, meta = read_artifact(results / "simulation" / v / "summary.parquet")
+        summary, meta = read_artifact(results / "simulation" / "batch-001" / v / "summary.parquet")
         assert len(summary) >= 1
         assert (summary["fc_g_per_km"] > 0).all()
         # distance driven equals the cycle length; cycles read independently here

@@ -87,7 +87,7 @@ def test_full_run_produces_every_artifact(example_run):
     for gbx in (inputs / "gearboxes").iterdir():
         assert (results / "gearboxes" / gbx.name / "loss_map.parquet").is_file()
     for veh in (inputs / "vehicles").glob("*.yaml"):
-        assert (results / "simulation" / veh.stem / "summary.parquet").is_file()
+        assert (results / "simulation" / "batch-001" / veh.stem / "summary.parquet").is_file()
         assert (results / "declarations" / f"{veh.stem}.json").is_file()
         assert (results / "reports" / f"{veh.stem}.html").is_file()
     assert (results / "comparison.parquet").is_file()
@@ -106,7 +106,7 @@ def test_simulation_jobs_load_the_loop_compiled_once(example_run):
     if not record["jit"]:
         pytest.skip("numba JIT disabled (NUMBA_DISABLE_JIT=1)")
     assert len(record["signatures"]) == 1, record
-    logs = sorted((results / "logs" / "simulate_vehicle").glob("*.log"))
+    logs = sorted((results / "logs" / "simulate_batch").glob("*.log"))
     assert logs
     for log in logs:
         text = log.read_text()
@@ -137,7 +137,7 @@ def test_touching_whtc_reruns_only_whtc_and_dependents(example_run):
                      "fit_alternator_map", "fit_whr_map", "fit_loss_map", "ingest_loss_tests", "ingest_cycle"}
     assert not rules & lab_untouched, rules
     # everything downstream of the mission factors follows
-    assert any(r.startswith("simulate_vehicle_") for r in rules)
+    assert "simulate_batch" in rules
     assert "write_declaration" in rules and "render_report" in rules
     snakemake("--cores", "2", "--config", *cfg)  # bring results up to date again
 

@@ -446,6 +446,12 @@ def _read_yaml(
     defaults: bool = True,
 ) -> dict:
     data, node = load_yaml(path)
+    return _checked_data(data, node, path, schema_name, cross_checks, defaults)
+
+
+def _checked_data(data: Any, node, path: str | Path, schema_name: str,
+                  cross_checks: Callable[[dict, str, Any], list[Violation]] | None, defaults: bool = True) -> dict:
+    """``data`` (parsed from ``path``, YAML node tree ``node`` or None) validated against its schema."""
     if not isinstance(data, dict):
         raise InputError(Violation(
             file=str(path), rule="YAML document is a mapping of keys to values",
@@ -584,6 +590,12 @@ def read_vehicle_yaml(path: str | Path) -> dict:
     mission names unique; with ``max_total_mass_kg``, curb + body/trailer mass + each loading within it.  Whether the referenced component folders exist is checked by ``simulate``.
     """
     return _read_yaml(path, "vehicle", _vehicle_checks)
+
+
+def read_vehicle_data(data: Any, source: str) -> dict:
+    """Vehicle data that is not a file of its own (a fleet member: a base vehicle with overrides), validated
+    and completed exactly as :func:`read_vehicle_yaml` does a file; ``source`` names it in violations."""
+    return _checked_data(copy.deepcopy(data), None, source, "vehicle", _vehicle_checks)
 
 
 def read_alternator_yaml(path: str | Path, fill_defaults: bool = True) -> dict:

@@ -161,8 +161,8 @@ UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (
 )
 
 #: Subcommand recorded as ``rule`` in an artifact's provenance -> the Snakemake rule that runs it
-#: (``rules/*.smk``; ``{vehicle}`` is the vehicle id with ``-`` as ``_``).  ``ingest`` records the rule
-#: name itself (``--rule``), so it is not listed.
+#: (``rules/*.smk``).  ``ingest`` records the rule name itself (``--rule``), so it is not listed; ``simulate``
+#: (one vehicle) is run by hand, the workflow simulates in batches (``simulate-batch``).
 SNAKEMAKE_RULES: dict[str, str] = {
     "fit-fuel-map": "fit_fuel_map",
     "whtc-weights": "write_whtc_weights",
@@ -172,7 +172,9 @@ SNAKEMAKE_RULES: dict[str, str] = {
     "fit-whr-map": "fit_whr_map",
     "fit-loss-map": "fit_loss_map",
     "derive-variant": "derive_variant",
-    "simulate": "simulate_vehicle_{vehicle}",
+    "simulate-batch": "simulate_batch",
+    "fleet-dataset": "fleet_dataset",
+    "fleet-report": "fleet_report",
     "declaration-weights": "write_declaration_weights",
     "declare": "write_declaration",
     "report": "render_report",
@@ -294,18 +296,11 @@ def check_text(name: str) -> tuple[str, str]:
 def snakemake_rule(recorded: str, path: str = "") -> str:
     """Snakemake rule that made an artifact from the subcommand recorded in its provenance (``rule``).
 
-    ``simulate`` runs in one rule per vehicle, ``simulate_vehicle_<vehicle id with - as _>``; the vehicle
-    id is the folder of ``results/simulation/<vehicle>/``.  A recorded name that is already a rule name
-    (``ingest_fuel_map``) is returned unchanged.
+    A recorded name that is already a rule name (``ingest_fuel_map``), or a subcommand no rule runs
+    (``simulate``, run by hand), is returned unchanged.  ``path`` (the artifact) is not needed any more: every
+    subcommand is run by one generic rule.
     """
-    rule = SNAKEMAKE_RULES.get(recorded)
-    if rule is None:
-        return recorded
-    if "{vehicle}" in rule:
-        parts = path.replace("\\", "/").split("/")
-        vehicle = parts[parts.index("simulation") + 1] if "simulation" in parts[:-1] else "<vehicle>"
-        return rule.format(vehicle=vehicle.replace("-", "_"))
-    return rule
+    return SNAKEMAKE_RULES.get(recorded, recorded)
 
 
 def override_label(key: str) -> str:

@@ -77,15 +77,25 @@ def simulate_run(inputs: VehicleInputs, spec: RunSpec, cycle: PreparedCycle | No
 
 
 def simulate_vehicle(inputs: VehicleInputs, time_step_s: float | None = None,
-                     progress: Callable[[int, int, "RunSpec"], None] | None = None) -> list[MissionResult]:
+                     progress: Callable[[int, int, "RunSpec"], None] | None = None,
+                     cycle_cache: dict | None = None) -> list[MissionResult]:
     """Simulate every mission x loading of the vehicle (cycles prepared once).
 
     ``progress(i, n, spec)`` is called before run ``i`` of ``n`` (1-based; ``spec`` has ``mission`` and
-    ``loading``), e.g. to print a progress line.
+    ``loading``), e.g. to print a progress line.  ``cycle_cache`` (a dict the caller keeps) holds the prepared
+    cycles by file and maximum speed for the next vehicle of a batch (a run does not change them).
     """
     vmax = vehicle_max_speed_kmh(inputs.vehicle)
-    cycles = {name: prepare_distance_cycle(df, name, inputs.paths.get(f"cycle_{name}", name), vmax)
-              for name, df in inputs.cycles.items()}
+    cycles = {}
+    for name, df in inputs.cycles.items():
+        source = inputs.paths.get(f"cycle_{name}", name)
+        key = (name, str(source), vmax)
+        if cycle_cache is not None and key in cycle_cache:
+            cycles[name] = cycle_cache[key]
+            continue
+        cycles[name] = prepare_distance_cycle(df, name, source, vmax)
+        if cycle_cache is not None:
+            cycle_cache[key] = cycles[name]
     specs = run_specs(inputs.vehicle)
     results = []
     for i, spec in enumerate(specs, start=1):

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import Collector
-from ..provenance import read_artifact
+from ..provenance import read_artifact as _read_artifact
 
 
 def read_vehicle(path) -> dict:
@@ -54,12 +54,26 @@ class VehicleInputs:
 
 def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_path, whtc_by_mission_path,
                         cycle_paths: Mapping[str, str], alternator_map_path=None, alternator_yaml_path=None,
-                        vehicle: dict | None = None) -> VehicleInputs:
-    """Read and cross-check all inputs of one vehicle (all violations at once)."""
+                        vehicle: dict | None = None, cache: dict | None = None) -> VehicleInputs:
+    """Read and cross-check all inputs of one vehicle (all violations at once).
+
+    ``cache`` (a dict the caller keeps) holds what was read, by file, for the next vehicle of a batch: the lab
+    artifacts and the models built from them are read once per batch, not once per vehicle.  The models are
+    not changed by a simulation, so vehicles can share them.
+    """
     from ..models.fuel_map import load_fuel_map
     from ..models.full_load import FullLoadCurve
     from ..models.gearbox_loss import load_loss_maps
 
+    def cached(kind, path, load):
+        if cache is None:
+            return load(path)
+        key = (kind, str(path))
+        if key not in cache:
+            cache[key] = load(path)
+        return cache[key]
+
+    read_artifact = lambda path: cached("artifact", path, _read_artifact)  # noqa: E731
     c = Collector()
     veh = vehicle if vehicle is not None else read_vehicle(vehicle_path)
     fl_df, fl_meta = read_artifact(full_load_path)
@@ -101,9 +115,9 @@ def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_pa
             continue
         cycles[name] = df
     c.raise_if_any("simulate")
-    full_load = FullLoadCurve.from_frame(fl_df)
-    fuel_map = load_fuel_map(fuel_map_path)
-    loss_maps = load_loss_maps(loss_map_path)
+    full_load = cached("full_load", full_load_path, lambda _: FullLoadCurve.from_frame(fl_df))
+    fuel_map = cached("fuel_map", fuel_map_path, load_fuel_map)
+    loss_maps = cached("loss_maps", loss_map_path, load_loss_maps)
     alt_map = None
     alt_meta: dict = {}
     alt_speeds = None
@@ -111,14 +125,15 @@ def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_pa
         from ..models.alternator import AlternatorMap
 
         adf, ameta = read_artifact(alternator_map_path)
-        alt_map = AlternatorMap.from_frame(adf)
+        alt_map = cached("alternator_map", alternator_map_path, lambda _: AlternatorMap.from_frame(adf))
         alt_speeds = np.unique(adf["alternator_speed_rpm"].to_numpy(float))
         alt_meta = dict(ameta.get("alternator") or {})
     if alternator_yaml_path:
         from ..io.readers import read_alternator_yaml
 
         # validated by its schema; keys the file leaves out keep the auxiliaries model's defaults
-        alt_meta.update(read_alternator_yaml(alternator_yaml_path, fill_defaults=False))
+        alt_meta.update(cached("alternator_yaml", alternator_yaml_path,
+                               lambda p: read_alternator_yaml(p, fill_defaults=False)))
     paths = {"vehicle": vehicle_path, "fuel_map": fuel_map_path, "full_load": full_load_path,
              "loss_map": loss_map_path, "whtc_by_mission": whtc_by_mission_path}
     paths.update({f"cycle_{k}": v for k, v in cycle_paths.items()})

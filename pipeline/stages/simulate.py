@@ -75,13 +75,9 @@ def alternator_warning(s: dict) -> str:
 
 
 def run_simulate(a) -> int:
-    from ..sim.core import CODE_MODULES, simulate_vehicle, summary_frame
     from ..sim.inputs import load_vehicle_inputs
-    from ..sim.jit import jit_enabled
-    from ..sim.mission import MODAL_UNITS, SimulationError
-    from ..models.fuel import fuel_record
+    from ..sim.mission import SimulationError
     from ..models.whtc import select_correction_factor
-    from ..models.shift import polygons_frame
 
     cycles = _parse_cycles(a.cycle)
     files = {"vehicle": a.vehicle, "fuel_map": a.fuel_map, "full_load": a.full_load, "loss_map": a.loss_map,
@@ -93,66 +89,105 @@ def run_simulate(a) -> int:
                                  a.alternator_map, a.alternator_yaml)
     inputs.whtc_by_mission, whtc_column = select_correction_factor(inputs.whtc_by_mission, a.whtc_correction_factor)
     try:
-        results = simulate_vehicle(inputs, a.time_step_s, progress=_progress(Path(a.vehicle).name.split(".")[0]))
+        results = simulate_vehicle_runs(inputs, a.time_step_s, Path(a.vehicle).name.split(".")[0])
     except SimulationError as exc:
         print(f"ERROR (simulate): {exc}", file=sys.stderr)
         return 1
     roles = {k: v for k, v in files.items() if v is not None}
-    dt = results[0].setup.time_step_s if results else None
-    params = {"time_step_s": dt, "jit": jit_enabled(), "cli_version": CLI_VERSION,
-              "whtc_correction_factor": a.whtc_correction_factor}
-    modal_dir = Path(a.modal_dir)
-    checks = {}
-    for r in results:
-        key = f"{r.summary['mission']}.{r.summary['loading']}"
-        checks[key] = r.checks
-        prov = provenance_record("simulate", roles, dict(params, mission=r.summary["mission"],
-                                                         loading=r.summary["loading"]), CODE_MODULES)
-        meta = {"run": {"mission": r.summary["mission"], "loading": r.summary["loading"],
-                        "total_mass_kg": r.summary["total_mass_kg"], "fc_g_per_km": r.summary["fc_g_per_km"],
-                        "co2_g_per_km": r.summary["co2_g_per_km"], "correction_factor": r.summary["correction_factor"]},
-                "checks": r.checks}
-        write_artifact(r.modal_frame(), modal_dir / f"{key}.modal.parquet", prov, units=MODAL_UNITS,
-                       extra_metadata=meta)
-    summary = summary_frame(results)
-    units = {c: ("kWh" if c.startswith("e_") and c.endswith("_kwh") else "%" if c.endswith("_percent") else "")
-             for c in summary.columns}
-    units.update({"total_mass_kg": "kg", "loading_kg": "kg", "time_s": "s", "distance_km": "km", "speed_kmh": "km/h",
-                  "fc_g_per_h": "g/h", "fc_g_per_km": "g/km", "fc_map_g_per_km": "g/km", "fc_l_per_100km": "l/100km",
-                  "fc_l_per_100tkm": "l/100tkm", "co2_g_per_km": "g/km", "co2_g_per_tkm": "g/tkm", "fuel_g": "g",
-                  "altitude_delta_m": "m", "fc_stop_start_correction_g": "g", "correction_factor": "-",
-                  "alternator_capped_time_s": "s", "alternator_unsupplied_kwh": "kWh", "fc_kg_per_100km": "kg/100km",
-                  "fc_kg_per_100tkm": "kg/100tkm"})
-    units = {k: v for k, v in units.items() if v}
-    polygons = polygons_frame(results[0].setup.polygons).to_dict(orient="list") if results else {}
-    capped = [alternator_warning(r.summary) for r in results if r.summary["alternator_capped_time_s"] > 0]
-    prov = provenance_record("simulate", roles, params, CODE_MODULES)
-    write_artifact(summary, a.summary_out, prov, units=units,
-                   extra_metadata={"checks": checks, "shift_polygons": polygons,
-                                   **({"alternator_capacity_warnings": capped} if capped else {}),
-                                   "fuel": fuel_record(inputs.engine.get("fuel_type", "diesel")),
-                                   "simulation": {"time_step_s": dt, "jit": jit_enabled(),
-                                                  "whtc_correction_factor": a.whtc_correction_factor,
-                                                  "whtc_correction_factor_column": whtc_column,
-                                                  "cross_wind_vehicle_height_m":
-                                                      results[0].setup.info["vehicle_height_m"] if results else None}})
-    failed = [(k, name) for k, c in checks.items() for name, v in c.items() if isinstance(v, dict) and not v["passed"]]
-    for r in results:
-        if r.checks.get("max_speed", {}).get("warning"):
-            _log(f"WARNING (simulate): {r.summary['mission']} {r.summary['loading']}: {r.checks['max_speed']['warning']}")
+    failed = write_simulation(results, inputs, roles, a.whtc_correction_factor, whtc_column, a.summary_out,
+                              a.modal_dir, "simulate")
     _log(kernel_log_line("simulate"))
-    for r in results:
-        s = r.summary
-        _log(f"simulate: {s['mission']}.{s['loading']}: {s['distance_km']:.1f} km, {s['time_s']:.0f} s, "
-             f"{s['fc_g_per_km']:.1f} g/km, {s['co2_g_per_km']:.1f} g CO2/km, checks "
-             f"{'ok' if r.checks['passed'] else 'FAILED'}")
-        if s["alternator_capped_time_s"] > 0:
-            _log(f"WARNING (simulate): {alternator_warning(s)}")
+    log_results(results, "simulate")
     if failed:
         print("ERROR (simulate): checks failed (recorded in the summary metadata hdv_co2.checks): "
               + "; ".join(f"{k}: {n}" for k, n in failed), file=sys.stderr)
         return 1
     return 0
+
+
+def simulate_vehicle_runs(inputs, time_step_s: float | None, name: str, cycle_cache: dict | None = None) -> list:
+    """Every mission x loading run of one loaded vehicle, with a progress line per run on stderr."""
+    from ..sim.core import simulate_vehicle
+
+    return simulate_vehicle(inputs, time_step_s, progress=_progress(name), cycle_cache=cycle_cache)
+
+
+#: Units of the summary columns that do not follow from their suffix alone.
+SUMMARY_UNITS = {"total_mass_kg": "kg", "loading_kg": "kg", "time_s": "s", "distance_km": "km", "speed_kmh": "km/h",
+                 "fc_g_per_h": "g/h", "fc_g_per_km": "g/km", "fc_map_g_per_km": "g/km", "fc_l_per_100km": "l/100km",
+                 "fc_l_per_100tkm": "l/100tkm", "co2_g_per_km": "g/km", "co2_g_per_tkm": "g/tkm", "fuel_g": "g",
+                 "altitude_delta_m": "m", "fc_stop_start_correction_g": "g", "correction_factor": "-",
+                 "alternator_capped_time_s": "s", "alternator_unsupplied_kwh": "kWh",
+                 "fc_kg_per_100km": "kg/100km", "fc_kg_per_100tkm": "kg/100tkm"}
+
+
+def summary_units(columns) -> dict[str, str]:
+    """Unit of each summary column (energies ``e_*_kwh`` in kWh, ``*_percent`` in %, else :data:`SUMMARY_UNITS`)."""
+    units = {c: ("kWh" if c.startswith("e_") and c.endswith("_kwh") else "%" if c.endswith("_percent") else "")
+             for c in columns}
+    units.update(SUMMARY_UNITS)
+    return {k: v for k, v in units.items() if v}
+
+
+def write_simulation(results: list, inputs, roles: dict, whtc_factor: str, whtc_column: str,
+                     summary_out, modal_dir, rule: str, extra_params: dict | None = None) -> list[tuple[str, str]]:
+    """Write a vehicle's ``summary.parquet`` (and, with ``modal_dir``, one modal file per run) with provenance.
+
+    ``roles`` maps input role -> file (recorded with SHA-256), ``extra_params`` are recorded with the
+    parameters (a fleet member's id, choices and overrides).  Returns the failed checks as
+    ``(mission.loading, check)`` pairs.
+    """
+    from ..sim.core import CODE_MODULES, summary_frame
+    from ..sim.jit import jit_enabled
+    from ..sim.mission import MODAL_UNITS
+    from ..models.fuel import fuel_record
+    from ..models.shift import polygons_frame
+
+    dt = results[0].setup.time_step_s if results else None
+    params = {"time_step_s": dt, "jit": jit_enabled(), "cli_version": CLI_VERSION,
+              "whtc_correction_factor": whtc_factor, **(extra_params or {})}
+    checks = {}
+    for r in results:
+        key = f"{r.summary['mission']}.{r.summary['loading']}"
+        checks[key] = r.checks
+        if modal_dir is None:
+            continue
+        prov = provenance_record(rule, roles, dict(params, mission=r.summary["mission"],
+                                                   loading=r.summary["loading"]), CODE_MODULES)
+        meta = {"run": {"mission": r.summary["mission"], "loading": r.summary["loading"],
+                        "total_mass_kg": r.summary["total_mass_kg"], "fc_g_per_km": r.summary["fc_g_per_km"],
+                        "co2_g_per_km": r.summary["co2_g_per_km"], "correction_factor": r.summary["correction_factor"]},
+                "checks": r.checks}
+        write_artifact(r.modal_frame(), Path(modal_dir) / f"{key}.modal.parquet", prov, units=MODAL_UNITS,
+                       extra_metadata=meta)
+    summary = summary_frame(results)
+    polygons = polygons_frame(results[0].setup.polygons).to_dict(orient="list") if results else {}
+    capped = [alternator_warning(r.summary) for r in results if r.summary["alternator_capped_time_s"] > 0]
+    prov = provenance_record(rule, roles, params, CODE_MODULES)
+    write_artifact(summary, summary_out, prov, units=summary_units(summary.columns),
+                   extra_metadata={"checks": checks, "shift_polygons": polygons,
+                                   **({"alternator_capacity_warnings": capped} if capped else {}),
+                                   "fuel": fuel_record(inputs.engine.get("fuel_type", "diesel")),
+                                   "simulation": {"time_step_s": dt, "jit": jit_enabled(),
+                                                  "whtc_correction_factor": whtc_factor,
+                                                  "whtc_correction_factor_column": whtc_column,
+                                                  "cross_wind_vehicle_height_m":
+                                                      results[0].setup.info["vehicle_height_m"] if results else None}})
+    return [(k, name) for k, c in checks.items() for name, v in c.items() if isinstance(v, dict) and not v["passed"]]
+
+
+def log_results(results: list, prefix: str) -> None:
+    """One log line per run (distance, time, fuel, CO2, checks) and its warnings, on stderr."""
+    for r in results:
+        if r.checks.get("max_speed", {}).get("warning"):
+            _log(f"WARNING ({prefix}): {r.summary['mission']} {r.summary['loading']}: {r.checks['max_speed']['warning']}")
+    for r in results:
+        s = r.summary
+        _log(f"{prefix}: {s['mission']}.{s['loading']}: {s['distance_km']:.1f} km, {s['time_s']:.0f} s, "
+             f"{s['fc_g_per_km']:.1f} g/km, {s['co2_g_per_km']:.1f} g CO2/km, checks "
+             f"{'ok' if r.checks['passed'] else 'FAILED'}")
+        if s["alternator_capped_time_s"] > 0:
+            _log(f"WARNING ({prefix}): {alternator_warning(s)}")
 
 
 def run_engine_only(a) -> int:

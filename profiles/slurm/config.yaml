@@ -3,8 +3,8 @@
 #   pip install -e '.[slurm]'
 #   snakemake --profile profiles/slurm
 #
-# Each simulation is one `sbatch` job, the lab stage's and the reports' short jobs are bundled into few
-# (groups below); the main snakemake process stays on the login node, submits and polls SLURM for the
+# Each simulation batch (config batch_size vehicles, every mission x loading of each) is one `sbatch`
+# job, the lab stage's and the reports' short jobs are bundled into few (groups below); the main snakemake process stays on the login node, submits and polls SLURM for the
 # jobs' states. Adapt the resources here (or in a copy of this profile per cluster): on the command
 # line, --default-resources and --set-resources replace the profile's whole lists, e.g.
 #   --default-resources slurm_partition=compute slurm_account=lab42 runtime=30 mem_mb=1000 cpus_per_task=1
@@ -14,9 +14,7 @@ jobs: 100
 latency-wait: 60
 printshellcmds: true
 
-# Defaults sized for the heaviest jobs, the simulations: one job per vehicle runs every mission x
-# loading (~0.4 GB peak RSS and seconds of CPU for the example vehicle, a first run adds ~30 s of
-# numba compilation). Rules not listed below (e.g. the per-vehicle simulate_vehicle_* rules) get these.
+# Defaults: rules not listed below get these.
 # slurm_partition is not set: jobs go to the cluster's default partition; set it (and slurm_account,
 # where the cluster requires one) here.
 default-resources:
@@ -27,6 +25,18 @@ default-resources:
 # Lab stage: small CSV -> Parquet conversions and fits (< 0.2 GB, seconds); reports and the
 # technology comparison render HTML and SVG plots from the modal traces (matplotlib).
 set-resources:
+  # a batch of up to batch_size (default 25) vehicles: ~0.4 GB peak RSS, about 1 s of CPU per vehicle with
+  # 5-6 missions x loadings (the compiled loop is loaded from numba's cache that compile_kernel fills)
+  simulate_batch:
+    runtime: 30
+    mem_mb: 1000
+  compile_kernel:
+    runtime: 10
+    mem_mb: 1000
+  # a fleet's dataset: reads every vehicle's summary once (< 1 GB for thousands of vehicles)
+  fleet_dataset:
+    runtime: 20
+    mem_mb: 1500
   ingest_fuel_map: &lab
     runtime: 3
     mem_mb: 500
@@ -52,11 +62,12 @@ set-resources:
     runtime: 15
     mem_mb: 1500
   compare_variants: *report
+  fleet_report: *report
 
 # The lab stage's jobs take seconds: up to 50 independent parts of it (an engine's chain of rules, a
 # cycle, a gearbox, a variant ...) run together in one SLURM job ("lab") instead of paying the queue's
-# latency each; declarations and reports likewise, up to 20 vehicles a job ("report"). Simulations stay
-# one job each.
+# latency each; declarations and reports likewise, up to 20 vehicles a job ("report"). Simulation batches
+# stay one job each (a batch already holds many vehicles).
 groups:
   ingest_fuel_map: lab
   ingest_full_load: lab

@@ -74,15 +74,12 @@ def test_check_names_and_details_read_as_sentences():
 
 
 def _rules() -> dict[str, str]:
-    """Rule name -> its shell command, from rules/*.smk (named rules and the per-vehicle simulate rule)."""
+    """Rule name -> its shell command, from rules/*.smk."""
     out = {}
     for smk in sorted((REPO / "rules").glob("*.smk")):
         text = smk.read_text(encoding="utf-8")
         for m in re.finditer(r"^rule (\w+):\n(.*?)(?=^rule |^for |\Z)", text, re.S | re.M):
             out[m.group(1)] = m.group(2)
-        m = re.search(r'name:\s*\n\s*f"(simulate_vehicle_)\{', text)
-        if m:
-            out["simulate_vehicle_{vehicle}"] = text[m.start():]
     return out
 
 
@@ -94,6 +91,7 @@ def test_snakemake_rule_names_exist_and_run_their_subcommand(subcommand, rule):
 
 
 def test_simulate_rule_name_from_the_artifact_path():
-    assert labels.snakemake_rule("simulate", "results/simulation/tractor-4x2-low-rrc/long-haul.full.modal.parquet") \
-        == "simulate_vehicle_tractor_4x2_low_rrc"
+    assert labels.snakemake_rule("simulate-batch", "results/simulation/batch-001/tractor-4x2/summary.parquet") \
+        == "simulate_batch"
+    assert labels.snakemake_rule("simulate", "results/simulation/x/summary.parquet") == "simulate"
     assert labels.snakemake_rule("ingest_fuel_map", "x") == "ingest_fuel_map"

@@ -93,8 +93,8 @@ def _snakemake(inputs, results, *targets, background=False):
 def test_second_run_on_a_results_folder_in_use_is_refused_and_a_killed_run_frees_it(tmp_path):
     inputs, results = tmp_path / "inputs", tmp_path / "results"
     shutil.copytree(REPO / "inputs", inputs)
-    # the first run simulates the example vehicle (minutes); the WHR map is no part of it (no WHR on it)
-    first = _snakemake(inputs, results, results / "simulation" / "tractor-4x2" / "summary.parquet",
+    # the first run simulates the example vehicles (minutes); the WHR map is no part of it (no WHR on them)
+    first = _snakemake(inputs, results, results / "simulation" / "batch-001",
                        background=True)
     small = results / "whr" / "orc1" / "whr_map.parquet"
     try:
