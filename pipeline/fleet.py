@@ -208,17 +208,23 @@ def load_fleet(path: str | Path, inputs: str | Path) -> Fleet:
 def member_data(fleet: Fleet, member: Member) -> dict:
     """The member's vehicle data (base file with the overrides applied in order; not validated).
 
+    The fleet-wide overrides come first, then the choices' (which never touch the same key, see
+    :func:`load_fleet`, so their order does not matter).
+
     >>> f = Fleet("f", "f.yaml", "", {}, {}, [], base_data={"b": {"engine": "e1", "axles": [{"rrc_iso": 0.006}]}})
     >>> member_data(f, Member("b-x", "b", "b.yaml", {"tyres": "x"}, [{}, {"axles.0.rrc_iso": 0.005}]))
     {'engine': 'e1', 'axles': [{'rrc_iso': 0.005}]}
     """
     from .stages.variants import apply_overrides
 
+    where = f"{fleet.path} (vehicle {member.id})"
     data = fleet.base_data[member.base]
-    for i, overrides in enumerate(member.overrides):
-        what = "overrides" if i == 0 else f"options.{list(member.choices)[i - 1]}"
-        data = apply_overrides(data, overrides, f"{fleet.path} ({what}, vehicle {member.id})")
-    return data
+    fleet_wide, *choices = member.overrides
+    if fleet_wide:
+        data = apply_overrides(data, fleet_wide, f"{where}: overrides")
+    merged = {k: v for c in choices for k, v in c.items()}
+    return apply_overrides(data, merged, f"{where}: " + ", ".join(f"options.{o}.choices.{c}"
+                                                              for o, c in member.choices.items()))
 
 
 def member_vehicle(fleet: Fleet, member: Member) -> dict:

@@ -345,7 +345,7 @@ def _load_fleets():
         raise WorkflowError(
             f"config fleets not found below {INPUTS}/{fleets.FLEETS_DIR}: {', '.join(missing)}"
         )
-    problems, out = [], {}
+    problems, out, specs = [], {}, {}
     for fid in selected:
         path = str(fleets.fleet_path(INPUTS, fid))
         try:
@@ -356,7 +356,7 @@ def _load_fleets():
         checked = set()
         for m in fleet.members:
             try:
-                spec = fleets.member_data(fleet, m)
+                spec = specs.setdefault(fid, {})[m.id] = fleets.member_data(fleet, m)
             except InputError as err:
                 problems += err.violations
                 continue
@@ -376,10 +376,11 @@ def _load_fleets():
         out[fid] = fleet
     if problems:
         raise _workflow_error(InputError(problems, context="fleets"))
-    return out
+    return out, specs
 
 
-FLEETS = _load_fleets()
+# fleet id -> expanded fleet; fleet id -> member id -> the member's vehicle data (not validated)
+FLEETS, MEMBER_SPECS = _load_fleets()
 BATCH_SIZE = int(config.get("batch_size", fleets.DEFAULT_BATCH_SIZE))
 # batch name -> vehicle ids (the vehicle files and variants of the study)
 VEHICLE_BATCHES = dict(
@@ -422,12 +423,6 @@ def fleet_batch_dirs(fleet):
     ]
 
 
-def _member_specs(fleet, ids):
-    fl = FLEETS[fleet]
-    by_id = {m.id: m for m in fl.members}
-    return [fleets.member_data(fl, by_id[i]) for i in ids]
-
-
 def batch_inputs(wildcards):
     """Named inputs of a simulation batch: vehicle files (or fleet file and base vehicles), lab artifacts."""
     b = wildcards.batch
@@ -437,7 +432,7 @@ def batch_inputs(wildcards):
         files = {"vehicles": [vehicle_yaml(v) for v in ids]}
     else:
         fid, ids = FLEET_BATCHES[b]
-        specs = _member_specs(fid, ids)
+        specs = [MEMBER_SPECS[fid][i] for i in ids]
         members = {m.id: m for m in FLEETS[fid].members}
         files = {
             "fleet": str(fleets.fleet_path(INPUTS, fid)),

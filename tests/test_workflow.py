@@ -277,3 +277,60 @@ def test_path_like_component_id_in_a_fresh_results_folder_is_named(tmp_path):
     assert f"{vehicle}, column 'gearbox': rule broken: gearbox is a component id" in out, out
     assert "Exception" not in out and "Traceback" not in out, out
     assert not results.exists()
+
+
+def test_fleet_results_are_one_dataset_partitioned_by_vehicle(example_run):
+    """The example fleet (inputs/fleets/tractor-4x2-options.yaml, 16 vehicles): one hive-partitioned Parquet dataset
+    that pyarrow reads as a table, its per-vehicle weighted CO2 and the options' effects recomputed here."""
+    import hashlib
+    import itertools
+
+    import pandas as pd
+    import pyarrow.dataset as ds
+
+    from pipeline.provenance import read_artifact, read_provenance
+
+    _, results, _, _ = example_run
+    root = results / "fleet" / "tractor-4x2-options"
+    table = ds.dataset(root / "summary", format="parquet", partitioning="hive").to_table()
+    df = table.to_pandas()
+    choices = {"tyres": ["standard", "low-rrc"], "axle": ["std-ratio", "downspeed"],
+               "alternator": ["alt-std", "alt-hi-eff"], "adas": ["none", "predictive"]}
+    ids = {"-".join(["tractor-4x2", *c]) for c in itertools.product(*choices.values())}
+    assert set(df["vehicle"]) == ids
+    assert len(df) == 16 * 5  # the example vehicle's 5 missions x loadings
+    for vid in sorted(ids)[:3]:
+        part = root / "summary" / f"vehicle={vid}" / "part-0.parquet"
+        batch = results / "simulation" / "fleet-tractor-4x2-options-001" / vid / "summary.parquet"
+        rows = df[df["vehicle"] == vid].sort_values(["mission", "loading"]).reset_index(drop=True)
+        summary = read_artifact(batch)[0]
+        pd.testing.assert_frame_equal(rows[summary.columns].astype(summary.dtypes.to_dict()), summary,
+                                      check_dtype=False)
+        prov = read_provenance(part)
+        assert prov["rule"] == "fleet-dataset" and prov["params"]["vehicle"] == vid
+        recorded = {i["role"]: i["sha256"] for i in prov["inputs"]}
+        assert recorded["summary"] == hashlib.sha256(batch.read_bytes()).hexdigest()
+    # weighted CO2: group 5-LH weights of Regulation (EU) 2019/1242 Annex I, long-haul 0.27/0.63 and regional
+    # delivery 0.03/0.07 (low/reference); the example simulates only the reference loadings of these, so the
+    # renormalised weights are 0.63/0.70 and 0.07/0.70
+    vehicles = read_artifact(root / "vehicles.parquet")[0].set_index("vehicle")
+    for vid in ids:
+        r = df[df["vehicle"] == vid].set_index(["mission", "loading"])["co2_g_per_km"]
+        want = 0.9 * r[("long-haul", "reference")] + 0.1 * r[("regional-delivery", "reference")]
+        assert vehicles.loc[vid, "co2_g_per_km"] == pytest.approx(want, rel=1e-12)
+    # effect of the low-rolling-resistance tyres: every pair differing only in the tyres, recomputed here
+    effects = read_artifact(root / "effects.parquet")[0].set_index(["option", "choice"])
+    changes = []
+    for rest in itertools.product(*list(choices.values())[1:]):
+        lo, std = ("-".join(["tractor-4x2", t, *rest]) for t in ("low-rrc", "standard"))
+        changes.append(100 * (vehicles.loc[lo, "co2_g_per_km"] / vehicles.loc[std, "co2_g_per_km"] - 1))
+    row = effects.loc[("tyres", "low-rrc")]
+    assert row["pairs"] == 8
+    assert row["mean_change_percent"] == pytest.approx(sum(changes) / 8, rel=1e-12)
+    assert row["max_change_percent"] == pytest.approx(max(changes)) and max(changes) < 0  # lower RRC saves fuel
+    html = (results / "reports" / "fleets" / "tractor-4x2-options.html").read_text()
+    for option, names in choices.items():
+        assert f'data-option="{option}"' in html and all(n in html for n in names)
+    assert 'id="fig-fleet-distribution"' in html and 'id="best-table"' in html
+    assert {p.name for p in (results / "reports" / "plots" / "fleets" / "tractor-4x2-options").glob("*.svg")} == \
+        {"fig-fleet-distribution.svg", "fig-fleet-effects.svg"}
