@@ -32,6 +32,7 @@ include: "rules/lab.smk"
 include: "rules/simulate.smk"
 include: "rules/report.smk"
 include: "rules/declaration.smk"
+include: "rules/fleet.smk"
 
 
 rule all:

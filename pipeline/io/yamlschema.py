@@ -183,6 +183,12 @@ def _read_yaml(
     defaults: bool = True, loaded: tuple | None = None,
 ) -> dict:
     data, node = loaded if loaded is not None else load_yaml(path)
+    return _checked_data(data, node, path, schema_name, cross_checks, defaults)
+
+
+def _checked_data(data: Any, node, path: str | Path, schema_name: str,
+                  cross_checks: Callable[[dict, str, Any], list[Violation]] | None, defaults: bool = True) -> dict:
+    """``data`` (parsed from ``path``, YAML node tree ``node`` or None) validated against its schema."""
     if not isinstance(data, dict):
         raise InputError(Violation(
             file=str(path), rule="YAML document is a mapping of keys to values",
@@ -404,6 +410,14 @@ def declaration_fixed_key_violations(data: dict, path: str, node=None) -> list[V
                  "pneumatic_system, hvac); their powers per mission are the VAUX tables'",
             value=f"a list of {len(aux)} auxiliary power(s){_line_note(node, ['auxiliaries'])}"))
     return out
+
+
+def read_vehicle_data(data: Any, source: str) -> dict:
+    """Vehicle data that is not a file of its own (a fleet member: a base vehicle with overrides), validated
+    and completed exactly as :func:`read_vehicle_yaml` does a file; ``source`` names it in violations."""
+    if is_declaration_vehicle(data):
+        return _checked_data(copy.deepcopy(data), None, source, "vehicle-declaration", _declaration_checks)
+    return _checked_data(copy.deepcopy(data), None, source, "vehicle", _vehicle_checks)
 
 
 def read_alternator_yaml(path: str | Path, fill_defaults: bool = True) -> dict:
