@@ -229,7 +229,7 @@ def test_vehicle_yaml_defaults(files):
     assert v["driver"]["look_ahead_coasting"]["enabled"] is True
     assert v["driver"]["overspeed"]["mode"] == "overspeed"
     assert v["simulation"]["time_step_s"] == 0.5 and v["auxiliaries"] == []
-    assert v["cross_wind_correction"] == "none"
+    assert v["cross_wind_correction"] == "vecto-speed-dependent"  # the current declaration coefficients
     assert [a["twin_tyres"] for a in v["axles"]] == [False, True, False]
     assert "retarder" not in v  # has required keys: never invented
     assert "traction_interruption_s" not in v["shift"]  # no default in the schema (depends on gearbox type)
