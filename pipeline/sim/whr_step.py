@@ -1,0 +1,358 @@
+"""Per-step functions of the waste-heat-recovery (WHR) unit in the mission loop (seed §4.2, §4.2.4, Eq. 1).
+
+A stand-alone WHR unit (ORC with generator, thermoelectric generator, or an exhaust turbine coupled to the
+crankshaft) sits in the exhaust line downstream of the after-treatment.  Per simulation step it sees
+
+* the **exhaust state of the engine's operating point** at steady state, from the engine's stationary exhaust
+  map (``exhaust_map.csv``): volume flow V̇_ss at exhaust temperature and 1 atm, temperature T_ss, λ
+  (:func:`whr_exhaust_state`, bilinear on a grid precomputed from the map);
+* the **inlet temperature** T_in of the unit, which lags T_ss because the engine block, pipes and
+  after-treatment store heat (seed §4.2.4, Fig. 12 and the two "limit cases"): a first-order element
+  τ·dT_in/dt = T_ss − T_in (:func:`whr_lag_step`), with one time constant while the line heats up and one
+  while it cools down (the seed's limit cases heat at +0.5 K/s and cool at −0.3 K/s over the same 350 K);
+  T_in is the state the unit carries from step to step;
+* the exhaust **molar flow** of the operating point, ṅ = p·V̇_ss / (R·T_ss), unchanged by the lag (the
+  gas is transported in a fraction of a second; only its temperature is damped), so the volume flow at the
+  unit's inlet is V̇_in = ṅ·R·T_in / p;
+* its **enthalpy flow** between T_in and the heat-sink temperature by seed Eq. 1, with the composition of
+  complete lean combustion at λ (:func:`whr_enthalpy_flow_w`);
+* its **power** from the burner-bench map over (V̇_in, T_in) (:func:`whr_unit_power_w`): with the
+  burner-to-engine enthalpy correction (seed Fig. 14, footnote 16) the bench efficiency η = P_bench / ΔḢ_burner
+  at (V̇_in, T_in) times the engine exhaust's own ΔḢ, i.e. P = P_bench · ΔḢ_engine / ΔḢ_burner; without it the
+  bench power P_bench(V̇_in, T_in) itself; times the declared delivery efficiency.
+
+Everything is plain floats and float64 arrays so that :func:`pipeline.sim.jit.jit` compiles it (and
+``NUMBA_DISABLE_JIT=1`` runs the same code as Python).  This module imports only :mod:`math` and
+:mod:`pipeline.sim.jit`, like the kernel, so the ahead-of-time build can load it without the package's other
+dependencies.  The tables are built outside the loop by :func:`pipeline.models.whr_mission.build_whr_tables`
+and travel as one tuple ``whr`` of arrays, indexed by the ``W_*`` constants below:
+
+``whr[W_PAR]``    1-D parameters, indices ``WP_*``
+``whr[W_EX_W]``   engine speed axis of the exhaust grid [rad/s] (strictly increasing)
+``whr[W_EX_T]``   engine torque axis of the exhaust grid [N·m] (strictly increasing)
+``whr[W_EX_Q]``   3-D ``[3, n_w, n_t]``: V̇_ss [m³/s], T_ss [K], λ [-] at the grid nodes
+``whr[W_BN_V]``   volume-flow axis of the bench grid [m³/s]
+``whr[W_BN_T]``   temperature axis of the bench grid [K]
+``whr[W_BN_Q]``   3-D ``[2, n_v, n_T]``: bench efficiency η = P/ΔḢ_burner [-], bench power [W]
+``whr[W_H]``      2-D ``[2, n_h]``: HA(T), HB(T) [kJ per mol of fuel carbon] on a uniform temperature grid
+
+HA and HB split the exhaust enthalpy per mole of fuel carbon into the part independent of λ and the part
+proportional to it: the exhaust of CH_y burnt at λ holds n_j = a_j + b_j·λ moles of species j per mole of
+carbon (:func:`pipeline.models.whr.combustion_products`), so Σ_j n_j·h_j(T) = HA(T) + λ·HB(T) with
+HA = Σ a_j h_j and HB = Σ b_j h_j, and the exhaust has N(λ) = N0 + N1·λ moles per mole of carbon.
+"""
+from __future__ import annotations
+
+import math
+
+from .jit import jit
+
+# --- members of the ``whr`` tuple ---------------------------------------------------------------------------
+W_PAR = 0
+W_EX_W = 1
+W_EX_T = 2
+W_EX_Q = 3
+W_BN_V = 4
+W_BN_T = 5
+W_BN_Q = 6
+W_H = 7
+N_W = 8
+
+# --- parameter indices (``whr[W_PAR]``) ---------------------------------------------------------------------
+WP_TAU_HEAT = 0     # exhaust-line time constant while the inlet heats up (T_ss > T_in) [s]; 0 = no lag
+WP_T_SINK = 1       # heat-sink temperature [K]
+WP_DELIVERY = 2     # 0 = electrical system, 1 = crankshaft (mechanical)
+WP_EFF = 3          # delivery efficiency [-] (power delivered / map power)
+WP_CORR = 4         # 1 = burner-to-engine enthalpy correction (seed Fig. 14, fn 16), 0 = bench power as is
+WP_N0 = 5           # exhaust moles per mole of fuel carbon: N0 + N1 * lambda
+WP_N1 = 6
+WP_H_T0 = 7         # first temperature of the HA/HB grid [K]
+WP_H_DT = 8         # spacing of the HA/HB grid [K]
+WP_HA_SINK = 9      # HA(T_sink), HB(T_sink) [kJ/mol C]
+WP_HB_SINK = 10
+WP_P = 11           # exhaust pressure of the volume flows [Pa]
+WP_T_INIT = 12      # inlet temperature at the start of the mission [K]; <= 0: steady state of the first step
+WP_KIND = 13        # 0 orc, 1 teg, 2 turbo-compound (for the records; the physics is the same)
+WP_TAU_COOL = 14    # exhaust-line time constant while the inlet cools down (T_ss < T_in) [s]; 0 = no lag
+N_WP = 15
+
+# --- delivery codes -----------------------------------------------------------------------------------------
+DELIVERY_ELECTRICAL = 0
+DELIVERY_MECHANICAL = 1
+
+#: Molar gas constant (CODATA 2018, exact), as :data:`pipeline.models.thermo.R_J_PER_MOL_K`. [J/(mol·K)]
+R_GAS = 8.314462618
+
+
+@jit
+def _cell(axis, x):
+    """``(i, f)``: lower node index and fraction of ``x`` in ``axis`` (strictly increasing), clamped to [0, 1]."""
+    n = axis.shape[0]
+    if n < 2 or x <= axis[0]:
+        return 0, 0.0
+    if x >= axis[n - 1]:
+        return n - 2, 1.0
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if axis[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo, (x - axis[lo]) / (axis[lo + 1] - axis[lo])
+
+
+@jit
+def _bilinear(q, k, i, fi, j, fj):
+    """Bilinear value of layer ``k`` of the 3-D grid ``q`` in cell (i, j) at fractions (fi, fj)."""
+    if q.shape[1] < 2:
+        i1 = i
+    else:
+        i1 = i + 1
+    if q.shape[2] < 2:
+        j1 = j
+    else:
+        j1 = j + 1
+    a = q[k, i, j] + (q[k, i, j1] - q[k, i, j]) * fj
+    b = q[k, i1, j] + (q[k, i1, j1] - q[k, i1, j]) * fj
+    return a + (b - a) * fi
+
+
+@jit
+def whr_exhaust_state(w, t, whr):
+    """Steady-state exhaust of the operating point, bilinear on the precomputed exhaust grid, clamped.
+
+    Parameters
+    ----------
+    w : float
+        Engine speed. [rad/s]
+    t : float
+        Engine torque. [N·m]  Below the lowest mapped torque (motoring) the lowest mapped torque's exhaust
+        is used, above the highest the highest's (clamped, as the grid's Delaunay source, see
+        :func:`pipeline.models.whr_mission.build_whr_tables`).
+    whr : tuple
+        WHR tables (module docstring).
+
+    Returns
+    -------
+    tuple of float
+        ``(vdot_m3_per_s, temperature_k, lambda_)``: volume flow at exhaust temperature and ``WP_P``,
+        temperature (turbocharger outlet) and λ at steady state.
+    """
+    ax_w = whr[W_EX_W]
+    ax_t = whr[W_EX_T]
+    q = whr[W_EX_Q]
+    i, fi = _cell(ax_w, w)
+    j, fj = _cell(ax_t, t)
+    return _bilinear(q, 0, i, fi, j, fj), _bilinear(q, 1, i, fi, j, fj), _bilinear(q, 2, i, fi, j, fj)
+
+
+@jit
+def whr_lag_step(temp_k, temp_ss_k, dt, tau):
+    """One step of the exhaust line's first-order thermal lag, τ·dT/dt = T_ss − T (exact for constant T_ss).
+
+    The exhaust tract stores heat, so the temperature at the WHR unit follows the engine's steady-state exhaust
+    temperature with a delay (seed §4.2.4, Fig. 12); over a step with constant target the first-order ODE has
+    the closed-form solution T(t) = T_ss + (T_0 − T_ss)·exp(−t/τ).
+
+    Parameters
+    ----------
+    temp_k : float
+        Inlet temperature at the start of the step. [K]
+    temp_ss_k : float
+        Steady-state exhaust temperature of the step's operating point. [K]
+    dt : float
+        Step length. [s]
+    tau : float
+        Time constant; ``<= 0`` means no lag (the inlet temperature is the steady-state temperature). [s]
+
+    Returns
+    -------
+    tuple of float
+        ``(temp_end_k, temp_mean_k)``: temperature at the end of the step and its average over the step,
+        T_ss + (T_0 − T_ss)·(τ/dt)·(1 − exp(−dt/τ)). [K]
+    """
+    if tau <= 0.0:
+        return temp_ss_k, temp_ss_k
+    d = temp_k - temp_ss_k
+    if dt <= 0.0:
+        return temp_k, temp_k
+    x = dt / tau
+    e = math.exp(-x)
+    if x > 1e-8:
+        mean_factor = (1.0 - e) / x
+    else:
+        mean_factor = 1.0 - 0.5 * x
+    return temp_ss_k + d * e, temp_ss_k + d * mean_factor
+
+
+@jit
+def _h_tab(h, k, temp_k, t0, dtk):
+    """Linear interpolation of row ``k`` of the uniform-grid table ``h`` at ``temp_k``, clamped at the ends."""
+    n = h.shape[1]
+    x = (temp_k - t0) / dtk
+    if x <= 0.0:
+        return h[k, 0]
+    if x >= n - 1:
+        return h[k, n - 1]
+    i = int(x)
+    f = x - i
+    return h[k, i] + (h[k, i + 1] - h[k, i]) * f
+
+
+@jit
+def whr_enthalpy_flow_w(ndot_mol_per_s, lam, temp_k, whr):
+    """Exhaust enthalpy flow between ``temp_k`` and the heat-sink temperature (seed §4.2.4, Eq. 1). [W]
+
+    ΔḢ = ṅ_exh · (h_n,exh(T) − h_n,exh(T_sink)) with h_n,exh = Σ_j X_j h_n,j and X_j = n_j(λ)/N(λ), written per
+    mole of fuel carbon: ΔḢ = ṅ_exh / N(λ) · [HA(T) − HA(T_sink) + λ·(HB(T) − HB(T_sink))] (module docstring).
+    Zero at or below the sink temperature (no heat to recover).
+    """
+    par = whr[W_PAR]
+    t_sink = par[WP_T_SINK]
+    if temp_k <= t_sink or ndot_mol_per_s <= 0.0:
+        return 0.0
+    h = whr[W_H]
+    ha = _h_tab(h, 0, temp_k, par[WP_H_T0], par[WP_H_DT]) - par[WP_HA_SINK]
+    hb = _h_tab(h, 1, temp_k, par[WP_H_T0], par[WP_H_DT]) - par[WP_HB_SINK]
+    n_c = ndot_mol_per_s / (par[WP_N0] + par[WP_N1] * lam)
+    return n_c * (ha + lam * hb) * 1000.0
+
+
+@jit
+def whr_unit_power_w(vdot_in, temp_in_k, enthalpy_w, whr):
+    """Delivered power of the WHR unit at inlet volume flow and temperature (seed §4.2.4, Fig. 14, fn 16). [W]
+
+    With the enthalpy correction (``WP_CORR`` = 1): η_bench(V̇_in, T_in) · ΔḢ_engine, where η_bench = P/ΔḢ of
+    the burner bench (``whr_efficiency`` of ``whr_map.parquet``) and ΔḢ_engine = ``enthalpy_w`` (Eq. 1 for the
+    engine's exhaust); this equals P_bench · ΔḢ_engine/ΔḢ_burner, the bench power divided by the seed's
+    burner-to-engine enthalpy ratio.  Without it: the bench power P_bench(V̇_in, T_in).  Both bilinear on the
+    bench grid and clamped at its edges; times the delivery efficiency ``WP_EFF``; never negative.
+    """
+    par = whr[W_PAR]
+    i, fi = _cell(whr[W_BN_V], vdot_in)
+    j, fj = _cell(whr[W_BN_T], temp_in_k)
+    if par[WP_CORR] > 0.5:
+        p = _bilinear(whr[W_BN_Q], 0, i, fi, j, fj) * enthalpy_w
+    else:
+        p = _bilinear(whr[W_BN_Q], 1, i, fi, j, fj)
+    if temp_in_k <= par[WP_T_SINK] or p < 0.0:
+        return 0.0
+    return p * par[WP_EFF]
+
+
+@jit
+def _power(w, t, temp_in_k, par, ex_w, ex_t, ex_q, bn_v, bn_t, bn_q, h):
+    """:func:`whr_power_at` on the unpacked tables (one call level: no array is passed further down)."""
+    i, fi = _cell(ex_w, w)
+    j, fj = _cell(ex_t, t)
+    vdot = _bilinear(ex_q, 0, i, fi, j, fj)
+    temp_ss = _bilinear(ex_q, 1, i, fi, j, fj)
+    lam = _bilinear(ex_q, 2, i, fi, j, fj)
+    t_sink = par[WP_T_SINK]
+    if vdot <= 0.0 or temp_ss <= 0.0 or temp_in_k <= t_sink:
+        return 0.0
+    # molar flow of the operating point (ideal gas at T_ss), volume flow at the inlet temperature
+    ndot = par[WP_P] * vdot / (R_GAS * temp_ss)
+    vdot_in = ndot * R_GAS * temp_in_k / par[WP_P]
+    k, fk = _cell(bn_v, vdot_in)
+    m, fm = _cell(bn_t, temp_in_k)
+    if par[WP_CORR] > 0.5:
+        ha = _h_tab(h, 0, temp_in_k, par[WP_H_T0], par[WP_H_DT]) - par[WP_HA_SINK]
+        hb = _h_tab(h, 1, temp_in_k, par[WP_H_T0], par[WP_H_DT]) - par[WP_HB_SINK]
+        enthalpy_w = ndot / (par[WP_N0] + par[WP_N1] * lam) * (ha + lam * hb) * 1000.0
+        p = _bilinear(bn_q, 0, k, fk, m, fm) * enthalpy_w
+    else:
+        p = _bilinear(bn_q, 1, k, fk, m, fm)
+    if p < 0.0:
+        return 0.0
+    return p * par[WP_EFF]
+
+
+@jit
+def whr_power_at(w, t, temp_in_k, whr):
+    """Power of the unit at an operating point with a given inlet temperature, no state change. [W]
+
+    The composition of :func:`whr_exhaust_state`, ṅ = p·V̇_ss/(R·T_ss), V̇_in = ṅ·R·T_in/p,
+    :func:`whr_enthalpy_flow_w` and :func:`whr_unit_power_w`, written out in one function for speed (the
+    loop's cost is dominated by passing arrays between compiled functions).  For the kernel's solvers, which
+    may evaluate an operating point several times within a step: ``temp_in_k`` is the step's mean inlet
+    temperature (:func:`whr_lag_step`).
+    """
+    return _power(w, t, temp_in_k, whr[W_PAR], whr[W_EX_W], whr[W_EX_T], whr[W_EX_Q], whr[W_BN_V], whr[W_BN_T],
+                  whr[W_BN_Q], whr[W_H])
+
+
+@jit
+def whr_initial_temperature(w, t, whr):
+    """Inlet temperature at the start of a mission [K]: the declared one, else the steady state at (w, t)."""
+    t0 = whr[W_PAR][WP_T_INIT]
+    if t0 > 0.0:
+        return t0
+    return whr_exhaust_state(w, t, whr)[1]
+
+
+@jit
+def whr_step(w, t, engine_on, dt, temp_k, whr):
+    """One simulation step of the WHR unit: its power over the step and its new state.
+
+    Parameters
+    ----------
+    w : float
+        Engine speed, step average. [rad/s]
+    t : float
+        Engine torque (the fuel-map torque: output + auxiliaries + inertia), step average. [N·m]
+    engine_on : float
+        Engine running in the step: 1.0, off: 0.0.  With the engine off (stop-start) there is no exhaust flow
+        and no power; the inlet temperature is held (the heat loss of a standing exhaust line is neglected
+        against the time constant, module docs in ``docs/simulation.md``).
+    dt : float
+        Step length. [s]
+    temp_k : float
+        State: inlet temperature at the start of the step. [K]
+    whr : tuple
+        WHR tables.
+
+    Returns
+    -------
+    tuple of float
+        ``(power_w, temp_end_k, temp_mean_k)``: delivered power averaged over the step (evaluated at the step's
+        mean inlet temperature) [W]; the state at the end of the step [K]; the step's mean inlet temperature
+        [K] (for the modal output).
+    """
+    if engine_on < 0.5:
+        return 0.0, temp_k, temp_k
+    par = whr[W_PAR]
+    ex_w = whr[W_EX_W]
+    ex_t = whr[W_EX_T]
+    ex_q = whr[W_EX_Q]
+    i, fi = _cell(ex_w, w)
+    j, fj = _cell(ex_t, t)
+    temp_ss = _bilinear(ex_q, 1, i, fi, j, fj)
+    tau = par[WP_TAU_HEAT] if temp_ss > temp_k else par[WP_TAU_COOL]
+    temp_end, temp_mean = whr_lag_step(temp_k, temp_ss, dt, tau)
+    p = _power(w, t, temp_mean, par, ex_w, ex_t, ex_q, whr[W_BN_V], whr[W_BN_T], whr[W_BN_Q], whr[W_H])
+    return p, temp_end, temp_mean
+
+
+@jit
+def whr_trace(dt, w, t, engine_on, whr, out):
+    """The WHR unit over a given operating-point trace (steps in order); reference loop for tests and reports.
+
+    ``dt, w, t, engine_on`` are 1-D arrays of one length (engine speed in rad/s, torque in N·m, engine on as
+    1.0/0.0); ``out`` is a 2-D ``[n, 3]`` array receiving power [W], mean inlet temperature [K] and the state
+    at the end of each step [K].  The initial state is :func:`whr_initial_temperature` of the first step.
+    Returns the final state [K].
+    """
+    n = dt.shape[0]
+    if n == 0:
+        return 0.0
+    temp = whr_initial_temperature(w[0], t[0], whr)
+    for k in range(n):
+        p, temp_end, temp_mean = whr_step(w[k], t[k], engine_on[k], dt[k], temp, whr)
+        out[k, 0] = p
+        out[k, 1] = temp_mean
+        out[k, 2] = temp_end
+        temp = temp_end
+    return temp
