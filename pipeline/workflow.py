@@ -60,6 +60,13 @@ def is_id(value: Any) -> bool:
     return isinstance(value, str) and _ID_RE.fullmatch(value) is not None
 
 
+def whr_unit_id(value: Any) -> Any:
+    """Unit id of a vehicle's ``whr`` value: the id string itself or the mapping's ``unit`` (None if absent)."""
+    if isinstance(value, Mapping):
+        return value.get("unit")
+    return value
+
+
 def _shown(value: Any) -> str:
     return excerpt(repr(value), 60)
 
@@ -155,8 +162,19 @@ def check_vehicle_refs(spec: Any, source: str, inputs: str | Path, node=None,
                           value="empty document" if spec is None else f"a {type(spec).__name__}")]
     out: list[Violation] = []
     for key, (kind, required) in VEHICLE_COMPONENT_KEYS.items():
-        out += _component_ref(spec.get(key), key, kind, required, inputs, source, prefix + key,
-                              _line(node, [key]))
+        value, column, parts = spec.get(key), prefix + key, [key]
+        if key == "whr" and isinstance(value, Mapping):  # {unit: <id>, kind: ...} (schemas/vehicle.schema.yaml)
+            value, column, parts = value.get("unit"), prefix + "whr.unit", ["whr", "unit"]
+            if value is None:
+                continue  # the schema reports the missing key
+        out += _component_ref(value, key, kind, required, inputs, source, column, _line(node, parts))
+    engine = spec.get("engine")
+    if spec.get("whr") is not None and is_id(engine) and (Path(inputs) / "engines" / engine).is_dir():
+        exhaust = Path(inputs) / "engines" / engine / "exhaust_map.csv"
+        if not exhaust.is_file():
+            out.append(Violation(file=source, rule="a vehicle with a WHR unit has an engine with an exhaust map "
+                                                   "(the unit's exhaust comes from it, seed §4.2.4)",
+                                 column=prefix + "whr", value=f"{exhaust} does not exist{_line(node, ['whr'])}"))
     missions = spec.get("missions", [])
     if not isinstance(missions, list):
         return out + [Violation(file=source, rule="missions is a list", column=prefix + "missions",

@@ -377,8 +377,9 @@ def component_artifacts(vehicle):
         out.append(f"{RESULTS}/engines/{eng}/whtc_correction.parquet")
     if spec.get("alternator"):
         out.append(f"{RESULTS}/alternators/{spec['alternator']}/alternator_map.parquet")
-    if spec.get("whr"):
-        out.append(f"{RESULTS}/whr/{spec['whr']}/whr_map.parquet")
+    whr = study.whr_unit_id(spec.get("whr"))
+    if whr:
+        out.append(f"{RESULTS}/whr/{whr}/whr_map.parquet")
     return out
 
 

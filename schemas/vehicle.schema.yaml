@@ -76,7 +76,62 @@ properties:
   engine: {$ref: "#/$defs/id"}
   gearbox: {$ref: "#/$defs/id"}
   alternator: {$ref: "#/$defs/id"}
-  whr: {$ref: "#/$defs/id"}
+  whr:
+    type: [string, object]
+    description: >-
+      waste-heat-recovery unit downstream of the after-treatment (seed §4.2): the id of a folder below
+      inputs/whr/ (burner-bench map, whr.yaml), or a mapping declaring how it is installed; the id alone means
+      {unit: <id>, kind: orc} with every default. The exhaust comes from the vehicle engine's exhaust_map.csv.
+    pattern: "^[A-Za-z0-9-]+$"
+    additionalProperties: false
+    required: [unit, kind]
+    properties:
+      unit: {$ref: "#/$defs/id", description: "folder below inputs/whr/"}
+      kind:
+        type: string
+        enum: [orc, teg, turbo-compound]
+        description: "organic Rankine cycle (seed §4.2.2), thermoelectric generator (§4.2.3), exhaust turbine (§4.2.1)"
+      delivery:
+        type: string
+        enum: [electrical, mechanical]
+        description: >-
+          electrical system (ORC with generator, TEG, electric turbo-compound) or crankshaft (mechanical
+          turbo-compound, ORC expander on the engine); default electrical for orc and teg, mechanical for
+          turbo-compound; a teg delivers electrical only
+      delivery_efficiency:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 1.0
+        description: delivered power / power of the bench map (coupling gear, generator) [-]
+      enthalpy_correction:
+        type: boolean
+        default: true
+        description: >-
+          scale the bench power by engine / burner exhaust enthalpy flow at the same volume flow and
+          temperature (seed Fig. 14, footnote 16); false = bench power as measured
+      exhaust_line:
+        type: object
+        additionalProperties: false
+        description: first-order thermal lag of the exhaust line between turbocharger outlet and the unit
+        properties:
+          heating_time_constant_s:
+            type: number
+            minimum: 0
+            maximum: 7200
+            default: 700
+            description: "time constant while heating up [s]; default 350 K / 0.5 K/s (seed §4.2.4); 0 = no lag"
+          cooling_time_constant_s:
+            type: number
+            minimum: 0
+            maximum: 7200
+            default: 1170
+            description: "time constant while cooling down [s]; default 350 K / 0.3 K/s (seed §4.2.4); 0 = no lag"
+          initial_temperature_c:
+            type: number
+            minimum: 25
+            maximum: 1000
+            description: inlet temperature at the start of a mission [°C]; default the steady state of the first step
   axle_ratio: {type: number, exclusiveMinimum: 0, description: override of the gearbox.yaml axle ratio}
   shift:
     type: object

@@ -534,6 +534,10 @@ def _vehicle_checks(data: dict, path: str, node) -> list[Violation]:
                                         f"({limit:g} kg)", column=f"loadings.{name}",
                         value=f"{masses[0]:g} + {masses[1]:g} + {payload:g} = {total:g} kg"
                               f"{_line_note(node, ['loadings', name])}"))
+    if isinstance(data.get("whr"), dict):
+        from ..models.whr_mission import declaration_violations
+
+        out += declaration_violations(data["whr"], path, lambda parts: _node_line(node, parts))
     missions = data.get("missions")
     if isinstance(missions, list):
         names_seen: dict[str, int] = {}
@@ -581,7 +585,8 @@ def read_vehicle_yaml(path: str | Path) -> dict:
     """``vehicles/<id>.yaml`` validated with ``schemas/vehicle.schema.yaml``; defaults filled.
 
     Cross-checks: axle load shares sum to 1 (±1e-3); every mission loading exists in ``loadings``;
-    mission names unique; with ``max_total_mass_kg``, curb + body/trailer mass + each loading within it.  Whether the referenced component folders exist is checked by ``simulate``.
+    mission names unique; with ``max_total_mass_kg``, curb + body/trailer mass + each loading within it; the
+    ``whr`` declaration's rules beyond the schema (:func:`pipeline.models.whr_mission.declaration_violations`).  Whether the referenced component folders exist is checked by ``simulate``.
     """
     return _read_yaml(path, "vehicle", _vehicle_checks)
 

@@ -537,6 +537,16 @@ def artifact_kind(path: str | Path) -> str:
     return name[: -len(".parquet")] if name.endswith(".parquet") else name
 
 
+
+def _whr_record(value):
+    """The vehicle's WHR unit for the record: its id and, for a declared installation, the declared keys."""
+    if not value:
+        return None
+    if isinstance(value, str):
+        return {"id": value}
+    return {"id": value.get("unit"), **{k: v for k, v in value.items() if k != "unit"}}
+
+
 def component_record(vehicle: Mapping, artifacts: Mapping[str, tuple[str, dict]]) -> dict:
     """Component identifiers of the vehicle, with declared data from the artifacts' metadata."""
     engine = {"id": vehicle.get("engine")}
@@ -564,7 +574,7 @@ def component_record(vehicle: Mapping, artifacts: Mapping[str, tuple[str, dict]]
         "engine": engine,
         "gearbox": gearbox,
         "alternator": {"id": vehicle["alternator"]} if vehicle.get("alternator") else None,
-        "whr": {"id": vehicle["whr"]} if vehicle.get("whr") else None,
+        "whr": _whr_record(vehicle.get("whr")),
         "axles": axles,
         "auxiliaries": [dict(a) for a in vehicle.get("auxiliaries", [])],
         "retarder": dict(vehicle["retarder"]) if vehicle.get("retarder") else None,

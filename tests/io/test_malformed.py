@@ -289,6 +289,18 @@ STAGE_CASES = [
                  "max_total_mass_kg (40000 kg)", None, "loadings.full", "8229 + 7500 + 44271 = 60000 kg"),
                E("vehicle_loading_above_max_mass.yaml", "curb_mass_kg + body_trailer_mass_kg + loading <= "
                  "max_total_mass_kg (40000 kg)", None, "loadings.overload", "= 40001 kg"))),
+    StageCase("whr_teg_mechanical", "simulate", "vehicle_whr_teg_mechanical.yaml", None,
+              (E("vehicle_whr_teg_mechanical.yaml", "a thermoelectric generator (kind teg) delivers into the "
+                 "electrical system", None, "whr.delivery", "kind teg, delivery mechanical (line 53)"),)),
+    StageCase("whr_schema_violation", "simulate", "vehicle_whr_schema_violation.yaml", None,
+              (E("vehicle_whr_schema_violation.yaml", "whr.kind is one of orc, teg, turbo-compound", None,
+                 "whr.kind", '"stirling" (line 52)'),
+               E("vehicle_whr_schema_violation.yaml", "whr.delivery_efficiency <= 1", None,
+                 "whr.delivery_efficiency", "1.2 (line 53)"),
+               E("vehicle_whr_schema_violation.yaml", "whr.exhaust_line.heating_time_constant_s >= 0", None,
+                 "whr.exhaust_line.heating_time_constant_s", "-5 (line 55)"),
+               E("vehicle_whr_schema_violation.yaml", "whr.exhaust_line.cooling_time_constant_s is of type number",
+                 None, "whr.exhaust_line.cooling_time_constant_s", '"20 min" (line 56)'))),
 ]
 
 

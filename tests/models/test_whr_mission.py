@@ -242,3 +242,23 @@ def test_declaration_defaults_and_forms():
     assert M.whr_unit_id({"unit": "x"}) == "x" and M.whr_unit_id("y") == "y" and M.whr_unit_id(None) is None
     bad = M.declaration_violations({"unit": "t", "kind": "teg", "delivery": "mechanical"}, "v.yaml")
     assert len(bad) == 1 and bad[0].column == "whr.delivery" and "thermoelectric" in bad[0].rule
+
+
+def test_study_check_names_the_unit_and_the_engine_exhaust_map(tmp_path):
+    """workflow.check_vehicle_refs: the unit id of the mapping form, and the engine's exhaust_map.csv."""
+    from pipeline.workflow import check_vehicle_refs
+
+    for folder, marker in (("engines/e1", "engine.yaml"), ("gearboxes/g1", "gearbox.yaml"),
+                           ("whr/w1", "burner_bench.csv")):
+        (tmp_path / folder).mkdir(parents=True)
+        (tmp_path / folder / marker).write_text("x")
+    spec = {"engine": "e1", "gearbox": "g1", "missions": [], "whr": {"unit": "w2", "kind": "orc"}}
+    v = check_vehicle_refs(spec, "veh.yaml", tmp_path)
+    cols = sorted(x.column for x in v)
+    assert cols == ["whr", "whr.unit"]
+    assert any("exhaust map" in x.rule for x in v if x.column == "whr")
+    (tmp_path / "engines/e1/exhaust_map.csv").write_text("x")
+    spec["whr"] = {"unit": "w1", "kind": "orc"}
+    assert check_vehicle_refs(spec, "veh.yaml", tmp_path) == []
+    spec["whr"] = "w1"
+    assert check_vehicle_refs(spec, "veh.yaml", tmp_path) == []
