@@ -48,3 +48,31 @@ variants:
       axles.2.rrc_iso: 0.0047
       axles.3.rrc_iso: 0.0047
       axles.4.rrc_iso: 0.0047
+
+# Prepared technology variants of the seed's electrical system and waste heat recovery (seed §4.2, §4.3.4).
+# They stay commented out until the mission loop simulates the keys they set: the `whr` block below is
+# declared and validated today (schemas/vehicle.schema.yaml) but the step loop does not call the WHR unit yet,
+# so an active variant would show the baseline's result; LED lighting and the smart alternator need the
+# consumer list, battery and smart-alternator keys of the electrical system, which do not exist yet (their
+# key names below are placeholders to be aligned with that schema).
+#  tractor-4x2-orc:
+#    base: tractor-4x2
+#    description: stand-alone ORC with generator downstream of the after-treatment (seed §4.2.2, §4.2.4)
+#    overrides:
+#      whr: {unit: orc1, kind: orc, delivery: electrical}
+#  tractor-4x2-teg:
+#    base: tractor-4x2
+#    description: thermoelectric generator in the exhaust line (seed §4.2.3)
+#    overrides:
+#      whr: {unit: teg1, kind: teg}          # needs a TEG bench map inputs/whr/teg1/
+#  tractor-4x2-led:
+#    base: tractor-4x2
+#    description: LED instead of bulb lighting in the consumer list (seed §4.3.4, Table 1)
+#    overrides:
+#      electrical.consumers: led             # placeholder key
+#  tractor-4x2-smart-alternator:
+#    base: tractor-4x2
+#    description: smart alternator charging a battery when the wheels deliver power (seed §4.3.4)
+#    overrides:
+#      electrical.strategy: smart            # placeholder keys
+#      electrical.battery: {capacity_ah: 225}
