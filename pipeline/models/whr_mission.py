@@ -298,6 +298,22 @@ def build_whr_tables(exhaust_map: pd.DataFrame, whr_map: pd.DataFrame, declarati
                      c(bn_q), c(h))
 
 
+def null_whr_tables() -> WhrTables:
+    """Tables of "no WHR unit": zero exhaust flow everywhere, so every step gives 0 W (same types as
+    :func:`build_whr_tables`, for a loop compiled with one signature whether or not a vehicle has a unit)."""
+    from ..sim import whr_step as S
+
+    par = np.zeros(S.N_WP)
+    par[S.WP_T_SINK] = celsius_to_kelvin(W.DEFAULT_SINK_TEMPERATURE_C)
+    par[S.WP_P] = P_ATM_PA
+    par[S.WP_N0], par[S.WP_N1] = 1.0, 1.0
+    par[S.WP_H_T0], par[S.WP_H_DT] = H_GRID_T_MIN_K, 1.0
+    par[S.WP_T_INIT] = float(celsius_to_kelvin(W.DEFAULT_SINK_TEMPERATURE_C))
+    ax = np.array([0.0, 1.0])
+    return WhrTables(par, ax.copy(), ax.copy(), np.zeros((3, 2, 2)), ax.copy(), ax.copy(), np.zeros((2, 2, 2)),
+                     np.zeros((2, 2)))
+
+
 def load_whr_tables(exhaust_map_path, whr_map_path, declaration: WhrDeclaration) -> WhrTables:
     """:func:`build_whr_tables` from the artifacts (sink temperature and fuel H/C from ``whr_map.parquet``)."""
     from ..provenance import read_artifact

@@ -262,3 +262,11 @@ def test_study_check_names_the_unit_and_the_engine_exhaust_map(tmp_path):
     assert check_vehicle_refs(spec, "veh.yaml", tmp_path) == []
     spec["whr"] = "w1"
     assert check_vehicle_refs(spec, "veh.yaml", tmp_path) == []
+
+
+def test_null_tables_give_no_power():
+    tab = M.null_whr_tables()
+    out = np.zeros((3, 3))
+    S.whr_trace(np.full(3, 0.5), np.full(3, 150.0), np.array([0.0, 1000.0, -200.0]), np.ones(3), tab, out)
+    assert np.all(out[:, 0] == 0.0)
+    assert [a.dtype for a in tab] == [np.float64] * S.N_W and len(tab) == S.N_W
