@@ -217,6 +217,11 @@ SIM_CODE_MODULES = [
     "pipeline.models.gearbox_loss",
     "pipeline.models.alternator",
     "pipeline.declaration.expand",
+    "pipeline.declaration.groups",
+    "pipeline.declaration.loadings",
+    "pipeline.declaration.auxiliaries",
+    "pipeline.declaration.tables",
+    "pipeline.sim.aot",
 ]
 
 ENGINES = _ids("engines", "engine.yaml")
@@ -708,6 +713,11 @@ def declaration_simulate_inputs(vehicle):
     plan = declaration_plan(vehicle)
     if plan is None:
         return {}
-    files = {f"cycle_{c}": f"{RESULTS}/declaration/cycles/{c}.parquet" for c in sorted(plan.cycle_files)}
-    files["declaration_tables"] = sorted(_package_file(p) for p in plan.table_paths().values())
+    files = {
+        f"cycle_{c}": f"{RESULTS}/declaration/cycles/{c}.parquet"
+        for c in sorted(plan.cycle_files)
+    }
+    files["declaration_tables"] = sorted(
+        _package_file(p) for p in plan.table_paths().values()
+    )
     return files
