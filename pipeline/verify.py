@@ -160,6 +160,10 @@ def verify_results(results: str | Path, inputs: str | Path) -> tuple[int, int, l
     return n_artifacts, len(checked), [by_file[k] for k in sorted(by_file)]
 
 
+#: Artifacts named per changed or missing input (the rest are counted).
+CITED_SHOWN = 10
+
+
 def format_report(results: str, n_artifacts: int, n_inputs: int, mismatches: list[Mismatch]) -> str:
     """Human-readable outcome: one block per missing or changed file."""
     if not mismatches:
@@ -171,9 +175,10 @@ def format_report(results: str, n_artifacts: int, n_inputs: int, mismatches: lis
         lines.append(f"{state} {m.file} ({m.resolved})")
         lines.append(f"  recorded sha256 {m.recorded_sha256}")
         lines.append(f"  found    sha256 {m.found_sha256}")
-        shown = sorted(m.cited_by)
-        more = f" and {len(shown) - 5} more" if len(shown) > 5 else ""
-        lines.append(f"  cited by {', '.join(shown[:5])}{more}")
+        # the artifacts that read the file first (Parquet), then the records and reports citing it
+        shown = sorted(m.cited_by, key=lambda c: (not c.endswith(".parquet"), c))
+        more = f" and {len(shown) - CITED_SHOWN} more" if len(shown) > CITED_SHOWN else ""
+        lines.append(f"  cited by {', '.join(shown[:CITED_SHOWN])}{more}")
     if any(m.file.startswith("inputs:") and m.found_sha256 == MISSING for m in mismatches):
         lines.append("(inputs:... paths are looked up below --inputs: is it the study's inputs folder?)")
     return "\n".join(lines)

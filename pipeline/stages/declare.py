@@ -892,7 +892,9 @@ def build_declaration(
             "dynamic_wheel_radius_m": float(vehicle["dynamic_wheel_radius_m"]),
             "loadings_kg": {f"{r.mission}/{r.loading_name}": r.loading.payload_kg for r in plan.runs},
         }
-        component_vehicle = dict(plan.engineering_vehicle(), auxiliaries=[])
+        # the vehicle's own axles (load shares of the first mission; every run's in declaration_mode.runs)
+        first = plan.engineering_vehicle()
+        component_vehicle = dict(first, auxiliaries=[], axles=first["axles"][:len(plan.declared["axles"])])
     else:
         vehicle_record = {
             "id": vehicle_id,
