@@ -146,6 +146,8 @@ def _umask_mode() -> int:
 
 
 def _jsonable(obj: Any) -> Any:
+    if obj is None or type(obj) in (str, int, float, bool):  # the common case, returned as is below too
+        return obj
     if isinstance(obj, Mapping):
         return {str(k): _jsonable(v) for k, v in sorted(obj.items(), key=lambda kv: str(kv[0]))}
     if isinstance(obj, (list, tuple)):

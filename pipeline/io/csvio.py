@@ -24,6 +24,7 @@ import os
 import re
 import stat
 from dataclasses import dataclass, field
+from operator import itemgetter
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
@@ -37,6 +38,12 @@ MISSING_TOKENS = frozenset({"", "nan", "na", "n/a", "null", "none", "-nan"})
 _NUMBER_RE = re.compile(r"^[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$")
 
 _LINE_SPLIT_RE = re.compile(r"\r\n|\r|\n")
+
+#: A whole column of plain decimal numbers, one per line (cells hold no line breaks): checked at once.
+#: The number matches a cell in one way only (``\d+(?:\.\d*)?`` is ``\d+\.?\d*``) and the repetition is
+#: possessive (a cell is never given back), so a column is accepted or rejected in linear time.
+_NUMBER_COLUMN_RE = re.compile(r"(?:[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?\n)*+"
+                               r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
 
 #: Candidate wrong delimiters, with the name shown to the user.
 _OTHER_DELIMITERS = ((";", "';' (semicolon)"), ("\t", "tab"), ("|", "'|' (pipe)"))
@@ -198,6 +205,8 @@ def _strip_comment(line: str) -> str:
 
 
 def _split(line: str) -> list[str]:
+    if '"' not in line:  # no quoting: the csv module would split at every comma too (and is slower)
+        return list(map(str.strip, line.split(",")))
     row = next(csv.reader([line], delimiter=",", quotechar='"', skipinitialspace=False), [])
     return [c.strip() for c in row]
 
@@ -395,7 +404,8 @@ def numeric_frame(
                 if pos >= n:
                     reported.add((r, name))
     width = len(table.header)
-    long_rows = [(int(r), len(c)) for r, c in zip(rows, table.cells) if any(x != "" for x in c[width:])]
+    long_rows = [(int(r), len(c)) for r, c in zip(rows, table.cells)
+                 if len(c) > width and any(x != "" for x in c[width:])]
     if long_rows:
         counts = sorted({n for _, n in long_rows})
         collector.add(
@@ -406,19 +416,31 @@ def numeric_frame(
             value=f"{'/'.join(map(str, counts))} fields",
         )
     data: dict[str, object] = {}
+    nan = float("nan")
+    number = _NUMBER_RE.match
     for name, pos in positions.items():
-        values = np.full(len(rows), np.nan)
+        if not short_rows and table.cells:
+            column = list(map(str.strip, map(itemgetter(pos), table.cells)))
+            if _NUMBER_COLUMN_RE.fullmatch("\n".join(column)):  # every cell a number: convert at once
+                data[name] = np.array(list(map(float, column)), dtype=float)
+                continue
+        # parse_number, inlined (a cell is either a number or a missing-value token, never both)
+        parsed: list[float] = []
         bad_rows, bad_vals = [], []
         for i, row in enumerate(table.cells):
             if pos >= len(row):
+                parsed.append(nan)
                 continue
-            v = parse_number(row[pos])
-            if v is None:
+            text = row[pos].strip()
+            if number(text):
+                parsed.append(float(text))
+                continue
+            parsed.append(nan)
+            if text.lower() not in MISSING_TOKENS:
                 bad_rows.append(int(rows[i]))
                 bad_vals.append(row[pos])
                 reported.add((int(rows[i]), name))
-            else:
-                values[i] = v
+        values = np.array(parsed, dtype=float)
         if bad_rows:
             collector.add(
                 table.path, f"{name} is a number (decimal point '.', no units or thousands separators)",
