@@ -35,10 +35,11 @@ ENTRY = "run_kernel"
 KERNEL_SOURCES = ("kernel.py", "jit.py")
 
 #: Argument types of :data:`ENTRY`: the number of dimensions of each C-contiguous float64 array, a nested
-#: tuple for a tuple of arrays.  Must list :func:`pipeline.sim.kernel.run_kernel`'s parameters in order
-#: (``par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd, pdn,
-#: pu, pun, out``); ``tests/sim/test_aot.py`` checks it against the just-in-time signature.
-ENTRY_ARGS = (1, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 3, 2, 2, 3, 1, 3, 1, 2)
+#: tuple for a tuple of arrays.  Must list :func:`pipeline.sim.kernel.run_kernel`'s parameters in order:
+#: ``pt`` (powertrain: par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret), ``sh`` (shift polygons: pd, pdn,
+#: pu, pun), ``road`` (cycle and driver: cyc, stops, drops, acc, brk, dfv, dfd) and ``out``;
+#: ``tests/sim/test_aot.py`` and ``tests/sim/test_jit.py`` check it against the just-in-time signature.
+ENTRY_ARGS = ((1, 2, 2, 2, 2, 2, 2, 3, 2, 2), (3, 1, 3, 1), (2, 2, 2, 2, 2, 2, 2), 2)
 
 #: Return type of :data:`ENTRY`: (rows written, status, distance of the status [m]).
 ENTRY_RETURN = ("int64", "int64", "float64")

@@ -22,6 +22,34 @@ import math
 
 from .jit import jit
 
+# --- groups of arrays handed to the loop (tuples; numba passes them as one argument) ---------------------
+# pt, the powertrain: scalar parameters, CdA over speed, full load, auxiliaries over engine speed, gears
+# (ratio, input-torque limit), loss maps (speed axes, torque axes, losses, sizes per gear; 0 = axle), retarder
+PT_PAR = 0
+PT_CDA = 1
+PT_FL = 2
+PT_AUX = 3
+PT_GEARS = 4
+PT_LM_W = 5
+PT_LM_T = 6
+PT_LM_L = 7
+PT_LM_N = 8
+PT_RET = 9
+# sh, the shift polygons: downshift lines (gear, point, torque/speed), their point counts, upshift lines, counts
+SH_PD = 0
+SH_PDN = 1
+SH_PU = 2
+SH_PUN = 3
+# road, the cycle and the driver: cycle rows, stops, speed drops, acceleration limits, braking distances,
+# look-ahead decision-factor tables over target speed and speed drop
+RD_CYC = 0
+RD_STOPS = 1
+RD_DROPS = 2
+RD_ACC = 3
+RD_BRK = 4
+RD_DFV = 5
+RD_DFD = 6
+
 # --- scalar parameter indices (par array) ---------------------------------------------------------------
 P_DT = 0
 P_MASS = 1
@@ -327,14 +355,18 @@ def pt1_step_full_load_power(p_st, p_prev, pt1, dt, p_idle):
 
 
 @jit
-def idle_full_load_power(par, fl):
+def idle_full_load_power(pt):
     """Stationary full-load power at idle speed, the floor of the transient full load. [W]"""
+    par = pt[PT_PAR]
+    fl = pt[PT_FL]
     return interp_tab(par[P_IDLE], fl, 0, 1) * par[P_IDLE]
 
 
 @jit
-def road_forces(a, v1, dt, sinb, cosb, par, cda):
+def road_forces(a, v1, dt, sinb, cosb, pt):
     """Step-average air, roll, grade and inertia forces [N] and the end speed [m/s]."""
+    par = pt[PT_PAR]
+    cda = pt[PT_CDA]
     v2 = v1 + a * dt
     if v2 < 0.0:
         v2 = 0.0
@@ -348,12 +380,20 @@ def road_forces(a, v1, dt, sinb, cosb, par, cda):
 
 
 @jit
-def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n,
-                 ret):
+def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     """Powertrain backwards from the wheels to the engine for acceleration ``a`` in gear ``g`` (clutch engaged
     or slipping at idle).  Returns the operating point and all step-average loss powers.
     """
-    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, par, cda)
+    par = pt[PT_PAR]
+    fl = pt[PT_FL]
+    aux = pt[PT_AUX]
+    gears = pt[PT_GEARS]
+    lm_w = pt[PT_LM_W]
+    lm_t = pt[PT_LM_T]
+    lm_l = pt[PT_LM_L]
+    lm_n = pt[PT_LM_N]
+    ret = pt[PT_RET]
+    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, pt)
     r = par[P_RDYN]
     ia = par[P_AXLE]
     ig = gears[g - 1, 0]
@@ -393,18 +433,17 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, par, cda, fl, aux, g
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
     t_fc = t_gin + p_aux / w_e + t_ine
     t_st, t_drag, pt1 = full_load_at(w_e, fl)
-    p_lim, p_dyn = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(par, fl))
+    p_lim, p_dyn = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(pt))
     t_full = p_lim / w_e
     return (v2, t_fc, t_full, t_drag, t_gin, w_e1, w_e2, f_air, f_roll, f_grad, f_inert, p_ax, p_gbx, p_ret,
             p_clutch, p_aux, t_ine * w_e, p_ing, f_dt, w_g2, p_dyn)
 
 
 @jit
-def _excess(mode, a, v1, dt, g, sinb, cosb, f_brake, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-            lm_n, ret):
+def _excess(mode, a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     """Mode 0: full-load excess ``max(T_fc - T_full, T_gin - T_limit)``; mode 1: ``T_fc - T_drag``."""
-    res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                       lm_n, ret)
+    gears = pt[PT_GEARS]
+    res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt)
     if mode == 0:
         e1 = res[1] - res[2]
         e2 = res[4] - gears[g - 1, 1]
@@ -413,17 +452,14 @@ def _excess(mode, a, v1, dt, g, sinb, cosb, f_brake, p_prev, par, cda, fl, aux, 
 
 
 @jit
-def solve_acceleration(mode, a_lo, a_hi, v1, dt, g, sinb, cosb, p_prev, par, cda, fl, aux, gears, lm_w, lm_t,
-                       lm_l, lm_n, ret):
+def solve_acceleration(mode, a_lo, a_hi, v1, dt, g, sinb, cosb, p_prev, pt):
     """Acceleration where the (increasing) excess of ``mode`` crosses zero, on its feasible side.
 
     Mode 0 (full load): largest ``a`` in ``[a_lo, a_hi]`` with excess <= 0 (``a_lo`` returned if none).
     Mode 1 (motoring): smallest ``a`` with ``T_fc >= T_drag``.  Illinois-modified regula falsi.
     """
-    f_lo = _excess(mode, a_lo, v1, dt, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                   lm_n, ret)
-    f_hi = _excess(mode, a_hi, v1, dt, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                   lm_n, ret)
+    f_lo = _excess(mode, a_lo, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+    f_hi = _excess(mode, a_hi, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
     if mode == 0:
         if f_lo > 0.0:
             return a_lo
@@ -439,8 +475,7 @@ def solve_acceleration(mode, a_lo, a_hi, v1, dt, g, sinb, cosb, p_prev, par, cda
         a_m = (a_lo * f_hi - a_hi * f_lo) / (f_hi - f_lo)
         if not (a_m > a_lo and a_m < a_hi):
             a_m = 0.5 * (a_lo + a_hi)
-        f_m = _excess(mode, a_m, v1, dt, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                      lm_n, ret)
+        f_m = _excess(mode, a_m, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
         if abs(f_m) < 1e-7:
             if mode == 0 and f_m <= 0.0:
                 return a_m
@@ -466,18 +501,16 @@ def solve_acceleration(mode, a_lo, a_hi, v1, dt, g, sinb, cosb, p_prev, par, cda
 
 
 @jit
-def solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret):
+def solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, pt):
     """Brake force [N] >= 0 with which the engine runs exactly on its motoring curve at acceleration ``a``."""
-    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, par, cda)
+    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, pt)
     f_tot = f_air + f_roll + f_grad + f_inert
     b_lo = 0.0
     b_hi = -f_tot if f_tot < 0.0 else 0.0
-    res = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                       lm_n, ret)
+    res = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, pt)
     if res[1] - res[3] <= 0.0:
         return b_hi
-    f_lo = _excess(1, a, v1, dt, g, sinb, cosb, b_lo, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n,
-                   ret)
+    f_lo = _excess(1, a, v1, dt, g, sinb, cosb, b_lo, p_prev, pt)
     if f_lo >= 0.0:
         return 0.0
     f_hi = res[1] - res[3]
@@ -486,8 +519,7 @@ def solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, par, cda, fl, aux, gears
         b_m = (b_lo * f_hi - b_hi * f_lo) / (f_hi - f_lo)
         if not (b_m > b_lo and b_m < b_hi):
             b_m = 0.5 * (b_lo + b_hi)
-        f_m = _excess(1, a, v1, dt, g, sinb, cosb, b_m, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n,
-                      ret)
+        f_m = _excess(1, a, v1, dt, g, sinb, cosb, b_m, p_prev, pt)
         if f_m >= 0.0 and f_m < 1e-7:
             return b_m
         if f_m >= 0.0:
@@ -594,9 +626,15 @@ def braking_limit(s, v1, dt, a_max, drops, dptr, brk):
 
 
 @jit
-def _write(out, n, t, dt, s1, s2, v1, v2, vt, grad, gear, we1, we2, tfc, tfull, tdrag, tout, pwheel, pair,
-           proll, pgrad, pinv, pbrake, pgbx, paxle, pret, pclutch, paux, pine, ping, action, eng_on, aux_off,
-           slip, ti, wg2):
+def _write(out, n, kin, eng, pw, flags):
+    """Write step row ``n``: ``kin = (t, dt, s1, s2, v1, v2, v_target, gradient, gear)``, ``eng = (w_e1, w_e2,
+    T_fcmap, T_full, T_drag, T_out)``, ``pw = (P_wheel, P_air, P_roll, P_grad, P_inertia, P_brake, P_gbx,
+    P_axle, P_ret, P_clutch, P_aux, P_eng_inertia, P_gbx_inertia)``, ``flags = (action, engine_on, P_aux_off,
+    clutch_slip, traction_interruption, w_g2)``."""
+    t, dt, s1, s2, v1, v2, vt, grad, gear = kin
+    we1, we2, tfc, tfull, tdrag, tout = eng
+    pwheel, pair, proll, pgrad, pinv, pbrake, pgbx, paxle, pret, pclutch, paux, pine, ping = pw
+    action, eng_on, aux_off, slip, ti, wg2 = flags
     out[n, C_T] = t
     out[n, C_DT] = dt
     out[n, C_S1] = s1
@@ -639,24 +677,30 @@ def _write(out, n, t, dt, s1, s2, v1, v2, vt, grad, gear, we1, we2, tfc, tfull, 
 
 
 @jit
-def _record_engaged(out, n, t, dt, s1, s2, v1, vt, grad, gear, res, f_brake, action, slip):
+def _record_engaged(out, n, kin, res, f_brake, action, slip):
+    """Write step row ``n`` of an engaged step from ``kin = (t, dt, s1, s2, v1, v_target, gradient, gear)`` and
+    the operating point ``res`` of :func:`eval_engaged`."""
+    t, dt, s1, s2, v1, vt, grad, gear = kin
     v2 = res[0]
     ds = s2 - s1
-    _write(out, n, t, dt, s1, s2, v1, v2, vt, grad, gear, res[5], res[6], res[1], res[2], res[3], res[4],
-           res[18] * ds / dt, res[7] * ds / dt, res[8] * ds / dt, res[9] * ds / dt, res[10] * ds / dt,
-           f_brake * ds / dt, res[12], res[11], res[13], res[14], res[15], res[16], res[17], action, 1.0, 0.0,
-           slip, 0.0, res[19])
+    _write(out, n, (t, dt, s1, s2, v1, v2, vt, grad, gear), (res[5], res[6], res[1], res[2], res[3], res[4]),
+           (res[18] * ds / dt, res[7] * ds / dt, res[8] * ds / dt, res[9] * ds / dt, res[10] * ds / dt,
+            f_brake * ds / dt, res[12], res[11], res[13], res[14], res[15], res[16], res[17]),
+           (action, 1.0, 0.0, slip, 0.0, res[19]))
     return v2
 
 
 @jit
-def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, par, cda, fl, aux):
+def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
     """Vehicle rolling with the drivetrain open; engine turns from ``w_e1`` to ``w_e2`` on its own.
 
     Returns end speed, forces, brake force, engine torque for the map, drag/full torque, clutch
     (synchroniser) loss, aux and engine-inertia powers.
     """
-    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, par, cda)
+    par = pt[PT_PAR]
+    fl = pt[PT_FL]
+    aux = pt[PT_AUX]
+    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, pt)
     f_brake = -(f_air + f_roll + f_grad + f_inert)
     if f_brake < 1e-9 * par[P_MASS]:
         f_brake = 0.0  # free rolling (round-off of the quadratic root)
@@ -667,7 +711,7 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, par, cda, fl, aux):
     t_drag = interp_tab(w_e, fl, 0, 2)
     t_st = interp_tab(w_e, fl, 0, 1)
     pt1 = interp_tab(w_e, fl, 0, 3)
-    t_full = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(par, fl))[0] / w_e
+    t_full = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(pt))[0] / w_e
     p_clutch = 0.0
     if t_fc < t_drag:
         p_clutch = (t_drag - t_fc) * w_e
@@ -676,9 +720,11 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, par, cda, fl, aux):
 
 
 @jit
-def free_roll_acceleration(v1, dt, sinb, cosb, par, cda):
+def free_roll_acceleration(v1, dt, sinb, cosb, pt):
     """Acceleration with the drivetrain open and no brake: root of
     ``m_eff a + F_roll + F_grad + 1/2 rho CdA (v1^2 + (v1 + a dt)^2)/2 = 0`` (CdA at the step's mean speed)."""
+    par = pt[PT_PAR]
+    cda = pt[PT_CDA]
     f0 = par[P_RRC] * par[P_MASS] * par[P_G] * cosb + par[P_MASS] * par[P_G] * sinb
     m = par[P_MEFF]
     a = -f0 / m
@@ -699,15 +745,14 @@ def free_roll_acceleration(v1, dt, sinb, cosb, par, cda):
 
 
 @jit
-def static_fcmap_torque(a, v, g, sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret):
+def static_fcmap_torque(a, v, g, sinb, cosb, pt):
     """Engine torque for the map and stationary full-load torque at speed ``v`` and acceleration ``a`` in ``g``."""
-    res = eval_engaged(a, v, 1e-3, g, sinb, cosb, 0.0, BIG, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n,
-                       ret)
+    res = eval_engaged(a, v, 1e-3, g, sinb, cosb, 0.0, BIG, pt)
     return res[1], res[2], 0.5 * (res[5] + res[6])
 
 
 @jit
-def start_gear(sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd, pdn):
+def start_gear(sinb, cosb, pt, sh):
     """Drive-off gear: the highest gear whose engine speed at the start speed is at least idle and not left of
     its downshift line, and which keeps the start torque reserve at start speed and start acceleration.
 
@@ -716,20 +761,22 @@ def start_gear(sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret
     at idle speed (on the flat this never binds for a heavy truck; on a steep grade it selects the gear that
     can pull away instead of one that creeps and must downshift during the traction interruption).
     """
+    par = pt[PT_PAR]
+    gears = pt[PT_GEARS]
+    pd = sh[SH_PD]
+    pdn = sh[SH_PDN]
     ng = int(par[P_NGEAR])
     vs = par[P_START_SPEED]
     for g in range(ng, 0, -1):
         w = vs / par[P_RDYN] * par[P_AXLE] * gears[g - 1, 0]
         if w < par[P_IDLE]:
             continue
-        t_fc, t_full, w_e = static_fcmap_torque(par[P_START_ACC], vs, g, sinb, cosb, par, cda, fl, aux, gears,
-                                                lm_w, lm_t, lm_l, lm_n, ret)
+        t_fc, t_full, w_e = static_fcmap_torque(par[P_START_ACC], vs, g, sinb, cosb, pt)
         if t_fc > (1.0 - par[P_START_RESERVE]) * t_full:
             continue
         if w < polygon_speed(pd[g - 1], pdn[g - 1], t_fc):
             continue
-        t_fc0, t_full0, w_e0 = static_fcmap_torque(par[P_START_ACC], 0.0, g, sinb, cosb, par, cda, fl, aux, gears,
-                                                   lm_w, lm_t, lm_l, lm_n, ret)
+        t_fc0, t_full0, w_e0 = static_fcmap_torque(par[P_START_ACC], 0.0, g, sinb, cosb, pt)
         if t_fc0 > (1.0 - par[P_START_RESERVE]) * t_full0:
             continue
         return g
@@ -737,8 +784,7 @@ def start_gear(sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret
 
 
 @jit
-def holds_after_interruption(gc, v1, dt, sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd,
-                             pdn):
+def holds_after_interruption(gc, v1, dt, sinb, cosb, pt, sh):
     """Whether gear ``gc`` can carry on after the traction interruption of an upshift into it.
 
     During the interruption the vehicle rolls freely (``free_roll_acceleration``); on a steep climb it loses
@@ -747,55 +793,67 @@ def holds_after_interruption(gc, v1, dt, sinb, cosb, par, cda, fl, aux, gears, l
     line of ``gc`` (no immediate downshift back) and within its stationary full load; otherwise the shift
     ends in a downshift during which the vehicle loses more speed, and on a steep grade in a stall.
     """
+    par = pt[PT_PAR]
+    gears = pt[PT_GEARS]
+    pd = sh[SH_PD]
+    pdn = sh[SH_PDN]
     ti = par[P_TI]
     if ti <= 0.0:
         return True
-    v_post = v1 + free_roll_acceleration(v1, dt, sinb, cosb, par, cda) * ti
+    v_post = v1 + free_roll_acceleration(v1, dt, sinb, cosb, pt) * ti
     if v_post <= 0.0:
         return False
     w_post = v_post / par[P_RDYN] * par[P_AXLE] * gears[gc - 1, 0]
     if w_post < par[P_IDLE]:
         return False
-    t_fc, t_full, w_e = static_fcmap_torque(0.0, v_post, gc, sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t,
-                                            lm_l, lm_n, ret)
+    t_fc, t_full, w_e = static_fcmap_torque(0.0, v_post, gc, sinb, cosb, pt)
     return t_fc <= t_full and w_post >= polygon_speed(pd[gc - 1], pdn[gc - 1], t_fc)
 
 
 @jit
-def gear_for_speed(v, sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd, pdn, pu, pun):
+def gear_for_speed(v, sinb, cosb, pt, sh):
     """Gear to engage while rolling (after eco-roll or a disengaged phase): the highest gear whose operating
     point at constant speed lies inside its shift polygon."""
+    par = pt[PT_PAR]
+    gears = pt[PT_GEARS]
+    pd = sh[SH_PD]
+    pdn = sh[SH_PDN]
+    pu = sh[SH_PU]
+    pun = sh[SH_PUN]
     ng = int(par[P_NGEAR])
     for g in range(ng, 0, -1):
         w = v / par[P_RDYN] * par[P_AXLE] * gears[g - 1, 0]
         if w < par[P_IDLE] or w > par[P_WUP_MAX]:
             continue
-        t_fc, t_full, w_e = static_fcmap_torque(0.0, v, g, sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t,
-                                                lm_l, lm_n, ret)
+        t_fc, t_full, w_e = static_fcmap_torque(0.0, v, g, sinb, cosb, pt)
         if w >= polygon_speed(pd[g - 1], pdn[g - 1], t_fc) and w <= polygon_speed(pu[g - 1], pun[g - 1], t_fc):
             return g
     return 1
 
 
 @jit
-def choose_upshift(g, forced, early, a, a_des, v1, dt, sinb, cosb, p_prev, w_g2, par, cda, fl, aux, gears,
-                   lm_w, lm_t, lm_l, lm_n, ret, pd, pdn):
+def choose_upshift(g, forced, early, mot, p_prev, w_g2, pt, sh):
     """Target gear of an upshift from ``g`` (0 = none).
 
     Candidates from the highest allowed gear (skip gears) down to ``g+1``: engine speed in the candidate
     at least idle and not left of its downshift line, required torque within the torque reserve, and - while
     the driver accelerates - the acceleration possible in the candidate above
     ``min(upshift_min_acceleration, a_driver)`` (GearShift.md, GearShift_AMT.md).  A regular (polygon) or
-    forced upshift falls back to ``g+1`` when no candidate keeps the reserve.
+    forced upshift falls back to ``g+1`` when no candidate keeps the reserve.  ``mot = (a, a_des, v1, dt, sinb,
+    cosb)``: the step's acceleration, the driver's desired one, start speed, length and road angle.
     """
+    a, a_des, v1, dt, sinb, cosb = mot
+    par = pt[PT_PAR]
+    gears = pt[PT_GEARS]
+    pd = sh[SH_PD]
+    pdn = sh[SH_PDN]
     ng = int(par[P_NGEAR])
     top = ng if par[P_SKIP] > 0.5 else min(g + 1, ng)
     for gc in range(top, g, -1):
         w_c = w_g2 * gears[gc - 1, 0] / gears[g - 1, 0]
         if w_c < par[P_IDLE]:
             continue
-        res = eval_engaged(a, v1, dt, gc, sinb, cosb, 0.0, BIG, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n,
-                           ret)
+        res = eval_engaged(a, v1, dt, gc, sinb, cosb, 0.0, BIG, pt)
         t_fc = res[1]
         if t_fc > (1.0 - par[P_RESERVE]) * res[2]:
             continue
@@ -803,12 +861,10 @@ def choose_upshift(g, forced, early, a, a_des, v1, dt, sinb, cosb, p_prev, w_g2,
             continue
         if a_des > 0.0 and not forced:
             a_thr = par[P_UP_MIN_ACC] if par[P_UP_MIN_ACC] < a_des else a_des
-            a_next = solve_acceleration(0, -5.0, 5.0, v1, dt, gc, sinb, cosb, BIG, par, cda, fl, aux, gears, lm_w,
-                                        lm_t, lm_l, lm_n, ret)
+            a_next = solve_acceleration(0, -5.0, 5.0, v1, dt, gc, sinb, cosb, BIG, pt)
             if a_next < a_thr:
                 continue
-        if not holds_after_interruption(gc, v1, dt, sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n,
-                                        ret, pd, pdn):
+        if not holds_after_interruption(gc, v1, dt, sinb, cosb, pt, sh):
             continue
         return gc
     if early:
@@ -816,23 +872,20 @@ def choose_upshift(g, forced, early, a, a_des, v1, dt, sinb, cosb, p_prev, w_g2,
     gc = g + 1
     if gc > ng:
         return 0
-    if not holds_after_interruption(gc, v1, dt, sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret,
-                                    pd, pdn):
+    if not holds_after_interruption(gc, v1, dt, sinb, cosb, pt, sh):
         return 0  # stay in g (at its full-load/governor limit) rather than stall after the interruption
     if forced:
         return gc
     if a_des > 0.0:
         a_thr = par[P_UP_MIN_ACC] if par[P_UP_MIN_ACC] < a_des else a_des
-        a_next = solve_acceleration(0, -5.0, 5.0, v1, dt, gc, sinb, cosb, BIG, par, cda, fl, aux, gears, lm_w,
-                                    lm_t, lm_l, lm_n, ret)
+        a_next = solve_acceleration(0, -5.0, 5.0, v1, dt, gc, sinb, cosb, BIG, pt)
         if a_next < a_thr:
             return 0
     return gc
 
 
 @jit
-def choose_downshift(g, forced, a, v1, dt, sinb, cosb, w_g2, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n,
-                     ret, pd, pdn):
+def choose_downshift(g, forced, a, v1, dt, sinb, cosb, w_g2, pt, sh):
     """Target gear of a downshift from ``g``: the highest lower gear whose operating point is not left of its
     downshift line and whose engine speed stays below the forced-upshift speed (skip gears); ``g-1`` otherwise.
     A forced downshift (engine below idle) takes the highest gear that carries on after the traction
@@ -841,17 +894,20 @@ def choose_downshift(g, forced, a, v1, dt, sinb, cosb, w_g2, par, cda, fl, aux, 
     climb the vehicle loses several km/h during the interruption, and a gear chosen at the speed before it
     would fall below idle again after it, one forced downshift after the other - or else the highest gear with
     engine speed >= idle after the interruption."""
+    par = pt[PT_PAR]
+    gears = pt[PT_GEARS]
+    pd = sh[SH_PD]
+    pdn = sh[SH_PDN]
     bottom = 1 if par[P_SKIP] > 0.5 else max(g - 1, 1)
     ratio_post = 1.0
     if forced and par[P_TI] > 0.0:
         v_end = w_g2 * par[P_RDYN] / (par[P_AXLE] * gears[g - 1, 0])
-        v_post = v_end + free_roll_acceleration(v_end, dt, sinb, cosb, par, cda) * par[P_TI]
+        v_post = v_end + free_roll_acceleration(v_end, dt, sinb, cosb, pt) * par[P_TI]
         ratio_post = v_post / v_end if v_end > 0.0 and v_post > 0.0 else 0.0
         for gc in range(g - 1, bottom - 1, -1):
             if w_g2 * gears[gc - 1, 0] / gears[g - 1, 0] > par[P_WUP_MAX]:
                 break
-            if holds_after_interruption(gc, v_end, dt, sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                                        lm_n, ret, pd, pdn):
+            if holds_after_interruption(gc, v_end, dt, sinb, cosb, pt, sh):
                 return gc
     for gc in range(g - 1, bottom - 1, -1):
         w_c = w_g2 * gears[gc - 1, 0] / gears[g - 1, 0]
@@ -861,8 +917,7 @@ def choose_downshift(g, forced, a, v1, dt, sinb, cosb, w_g2, par, cda, fl, aux, 
             if w_c * ratio_post >= par[P_IDLE]:
                 return gc
             continue
-        res = eval_engaged(a, v1, dt, gc, sinb, cosb, 0.0, BIG, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n,
-                           ret)
+        res = eval_engaged(a, v1, dt, gc, sinb, cosb, 0.0, BIG, pt)
         if w_c >= polygon_speed(pd[gc - 1], pdn[gc - 1], res[1]):
             return gc
     if forced:
@@ -871,8 +926,7 @@ def choose_downshift(g, forced, a, v1, dt, sinb, cosb, w_g2, par, cda, fl, aux, 
 
 
 @jit
-def engaged_step(dt, g, s, v1, vt_seg, sinb, cosb, lac_k, dptr, p_prev, par, acc, brk, drops, cda, fl, aux, gears,
-                 lm_w, lm_t, lm_l, lm_n, ret, a_allow_given):
+def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
     """Driver decision and powertrain operating point of one step of length ``dt`` in gear ``g``.
 
     Order (seed §3.3.1-3.3.2, Driver_AccLimit.md, Driver_LAC.md, ADAS_EcoRoll.md): desired acceleration
@@ -881,8 +935,15 @@ def engaged_step(dt, g, s, v1, vt_seg, sinb, cosb, lac_k, dptr, p_prev, par, acc
     (PT1-limited full load or gearbox limit) the acceleration is reduced until it can; if it cannot absorb
     the negative torque the vehicle overspeeds (engine motoring), declutches (eco-roll) or brakes.
 
+    ``pos = (s, v1, vt_seg, sinb, cosb)``: position, start speed, target speed and road angle of the step.
     Returns ``(a, res, f_brake, action, flag, a_des)``; ``flag = 1`` asks the loop to enter eco-roll.
     """
+    s, v1, vt_seg, sinb, cosb = pos
+    par = pt[PT_PAR]
+    gears = pt[PT_GEARS]
+    drops = road[RD_DROPS]
+    acc = road[RD_ACC]
+    brk = road[RD_BRK]
     acc_max = interp_tab(v1, acc, 0, 1)
     acc_max = interp_tab(v1 + 0.5 * acc_max * dt, acc, 0, 1)
     dec_max = interp_tab(v1, acc, 0, 2)
@@ -909,11 +970,10 @@ def engaged_step(dt, g, s, v1, vt_seg, sinb, cosb, lac_k, dptr, p_prev, par, acc
     flag = 0
     a = a_cmd
     action = A_CRUISE
-    res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret)
+    res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
     coasting = lac_k >= 0 and v1 > drops[lac_k, 1] + 1e-9
     if coasting:
-        a_mot = solve_acceleration(1, -10.0, 10.0, v1, dt, g, sinb, cosb, p_prev, par, cda, fl, aux, gears, lm_w,
-                                   lm_t, lm_l, lm_n, ret)
+        a_mot = solve_acceleration(1, -10.0, 10.0, v1, dt, g, sinb, cosb, p_prev, pt)
         over = 0.0
         if par[P_OS_MODE] == 1.0 and v1 >= par[P_OS_MIN_V]:
             over = par[P_OS_OVER]
@@ -942,39 +1002,31 @@ def engaged_step(dt, g, s, v1, vt_seg, sinb, cosb, lac_k, dptr, p_prev, par, acc
         else:
             if v1 + a * dt < 0.0:
                 a = -v1 / dt
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                               lm_n, ret)
+            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
             if res[1] > res[2] or res[4] > gears[g - 1, 1]:
-                a = solve_acceleration(0, -v1 / dt, a, v1, dt, g, sinb, cosb, p_prev, par, cda, fl, aux, gears, lm_w,
-                                       lm_t, lm_l, lm_n, ret)
-                res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w, lm_t,
-                                   lm_l, lm_n, ret)
+                a = solve_acceleration(0, -v1 / dt, a, v1, dt, g, sinb, cosb, p_prev, pt)
+                res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
                 action = A_FULL_LOAD
             elif res[1] < res[3]:
-                f_brake = solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, par, cda, fl, aux, gears, lm_w, lm_t,
-                                            lm_l, lm_n, ret)
-                res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, par, cda, fl, aux, gears, lm_w, lm_t,
-                                   lm_l, lm_n, ret)
+                f_brake = solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, pt)
+                res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt)
     if not coasting:
         if a != a_cmd or f_brake != 0.0:
             a = a_cmd
             f_brake = 0.0
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                               lm_n, ret)
+            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
         # eco-roll activates whenever the wheel power at constant speed is negative, i.e. the vehicle would roll
         # without losing speed (seed §4.10.3: P_wheel < 0; ADAS_EcoRoll.md: a_veh,est from F_grad + F_roll +
         # F_aero), not only when the engine's motoring torque is insufficient; the driver must be at least at
         # target - underspeed (the exit condition), so that eco-roll does not chatter while accelerating
         if (par[P_OS_MODE] == 2.0 and (not braking_required) and v1 >= par[P_OS_MIN_V] and vt_seg > 0.0
                 and v1 >= vt_seg - par[P_OS_UNDER]):
-            _v2c, fa0, fr0, fg0, _fi0 = road_forces(0.0, v1, dt, sinb, cosb, par, cda)
+            _v2c, fa0, fr0, fg0, _fi0 = road_forces(0.0, v1, dt, sinb, cosb, pt)
             if fa0 + fr0 + fg0 < 0.0:
                 return a, res, 0.0, A_ECOROLL, 1, a_des
         if res[1] > res[2] or res[4] > gears[g - 1, 1]:
-            a = solve_acceleration(0, -v1 / dt, a, v1, dt, g, sinb, cosb, p_prev, par, cda, fl, aux, gears, lm_w,
-                                   lm_t, lm_l, lm_n, ret)
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                               lm_n, ret)
+            a = solve_acceleration(0, -v1 / dt, a, v1, dt, g, sinb, cosb, p_prev, pt)
+            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
             action = A_FULL_LOAD
         elif res[1] >= res[3]:
             if braking_required:
@@ -990,8 +1042,7 @@ def engaged_step(dt, g, s, v1, vt_seg, sinb, cosb, lac_k, dptr, p_prev, par, acc
             if (not braking_required) and mode == 2.0 and v1 >= par[P_OS_MIN_V] and vt_seg > 0.0:
                 return a, res, 0.0, A_ECOROLL, 1, a_des
             if (not braking_required) and mode == 1.0 and v1 >= par[P_OS_MIN_V] and vt_seg > 0.0:
-                a_mot = solve_acceleration(1, a, 10.0, v1, dt, g, sinb, cosb, p_prev, par, cda, fl, aux, gears, lm_w,
-                                           lm_t, lm_l, lm_n, ret)
+                a_mot = solve_acceleration(1, a, 10.0, v1, dt, g, sinb, cosb, p_prev, pt)
                 a_lim = (vt_seg + par[P_OS_OVER] - v1) / dt
                 if a_mot <= a_lim:
                     a = a_mot
@@ -1002,55 +1053,55 @@ def engaged_step(dt, g, s, v1, vt_seg, sinb, cosb, lac_k, dptr, p_prev, par, acc
                     action = A_BRAKE
             else:
                 action = A_BRAKE
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                               lm_n, ret)
+            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
             if res[1] < res[3]:
-                f_brake = solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, par, cda, fl, aux, gears, lm_w, lm_t,
-                                            lm_l, lm_n, ret)
-                res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, par, cda, fl, aux, gears, lm_w, lm_t,
-                                   lm_l, lm_n, ret)
+                f_brake = solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, pt)
+                res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt)
     return a, res, f_brake, action, flag, a_des
 
 
 @jit
-def shift_decision(g, t_end, a, a_des, v1, dt, sinb, cosb, p_prev, res, t_last_shift, t_last_up, t_last_down, par,
-                   cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd, pdn, pu, pun):
+def shift_decision(g, t_end, mot, p_prev, res, timers, pt, sh):
     """Target gear at the end of a step (0 = stay), MT/AMT rules of GearShift_AMT.md / GearShift_MT.md.
 
     Forced upshift above ``min(n95h, gearbox limit)``, forced downshift below idle; otherwise, with the time
     since the last shift >= the minimum shift time and the up-after-down / down-after-up delays elapsed:
     upshift when the operating point lies right of the upshift line (vehicle not decelerating), AMT early
     upshift when a higher gear keeps the torque reserve, downshift when left of the downshift line.
+    ``mot = (a, a_des, v1, dt, sinb, cosb)`` as in :func:`choose_upshift`; ``timers = (t_last_shift,
+    t_last_up, t_last_down)``.
     """
+    a, a_des, v1, dt, sinb, cosb = mot
+    t_last_shift, t_last_up, t_last_down = timers
+    par = pt[PT_PAR]
+    pd = sh[SH_PD]
+    pdn = sh[SH_PDN]
+    pu = sh[SH_PU]
+    pun = sh[SH_PUN]
     ng = int(par[P_NGEAR])
     idle = par[P_IDLE]
     w_g2 = res[19]
     t_fc = res[1]
     if w_g2 > par[P_WUP_MAX] and g < ng:
-        return choose_upshift(g, True, False, a, a_des, v1, dt, sinb, cosb, p_prev, w_g2, par, cda, fl, aux, gears,
-                              lm_w, lm_t, lm_l, lm_n, ret, pd, pdn)
+        return choose_upshift(g, True, False, mot, p_prev, w_g2, pt, sh)
     if w_g2 < idle and g > 1:
-        return choose_downshift(g, True, a, v1, dt, sinb, cosb, w_g2, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                                lm_n, ret, pd, pdn)
+        return choose_downshift(g, True, a, v1, dt, sinb, cosb, w_g2, pt, sh)
     since = t_end - t_last_shift
     up_ok = since >= par[P_MIN_SHIFT] - 1e-9 and t_end - t_last_down >= par[P_UP_AFTER_DOWN] - 1e-9
     down_ok = since >= par[P_MIN_SHIFT] - 1e-9 and t_end - t_last_up >= par[P_DOWN_AFTER_UP] - 1e-9
     target = 0
     if up_ok and g < ng and a >= -1e-6:
         if w_g2 > polygon_speed(pu[g - 1], pun[g - 1], t_fc):
-            target = choose_upshift(g, False, False, a, a_des, v1, dt, sinb, cosb, p_prev, w_g2, par, cda, fl, aux,
-                                    gears, lm_w, lm_t, lm_l, lm_n, ret, pd, pdn)
+            target = choose_upshift(g, False, False, mot, p_prev, w_g2, pt, sh)
         elif par[P_EARLY] > 0.5:
-            target = choose_upshift(g, False, True, a, a_des, v1, dt, sinb, cosb, p_prev, w_g2, par, cda, fl, aux,
-                                    gears, lm_w, lm_t, lm_l, lm_n, ret, pd, pdn)
+            target = choose_upshift(g, False, True, mot, p_prev, w_g2, pt, sh)
     if target == 0 and down_ok and g > 1 and w_g2 < polygon_speed(pd[g - 1], pdn[g - 1], t_fc):
-        target = choose_downshift(g, False, a, v1, dt, sinb, cosb, w_g2, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                                  lm_n, ret, pd, pdn)
+        target = choose_downshift(g, False, a, v1, dt, sinb, cosb, w_g2, pt, sh)
     return target
 
 
 @jit
-def lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, par, cyc, drops, dfv, dfd, cda, fl, aux, gears):
+def lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road):
     """Index of the target-speed drop for which look-ahead coasting starts at position ``s`` [m] driving at
     ``v1`` [m/s] in ``gear`` (-1 if none).  ``seg`` is the cycle row holding ``s``, ``sinb``/``cosb`` the road
     angle there.
@@ -1062,6 +1113,15 @@ def lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, par, cyc, drops, dfv, 
     ``LAC.Dec``): coasting starts where decelerating at ``|a_lookahead|`` from ``v1`` would just reach the lower
     target, ``d_k <= (v1^2 - v_k^2) / (2 |a_lookahead|)``.
     """
+    par = pt[PT_PAR]
+    cda = pt[PT_CDA]
+    fl = pt[PT_FL]
+    aux = pt[PT_AUX]
+    gears = pt[PT_GEARS]
+    cyc = road[RD_CYC]
+    drops = road[RD_DROPS]
+    dfv = road[RD_DFV]
+    dfd = road[RD_DFD]
     nseg = cyc.shape[0]
     ndrop = drops.shape[0]
     idle = par[P_IDLE]
@@ -1128,14 +1188,24 @@ def segment_average(cyc, seg, s, ds):
 
 
 @jit
-def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd,
-               pdn, pu, pun, out):
+def run_kernel(pt, sh, road, out):
     """Simulate the whole cycle; fills ``out`` row by row.
+
+    ``pt``, ``sh``, ``road``: the powertrain, shift-polygon and cycle/driver groups of arrays (``PT_*``,
+    ``SH_*``, ``RD_*`` indices); ``out``: the step rows (``C_*`` columns).
 
     Returns
     -------
     n_rows, status, status_distance_m
     """
+    par = pt[PT_PAR]
+    aux = pt[PT_AUX]
+    gears = pt[PT_GEARS]
+    cyc = road[RD_CYC]
+    stops = road[RD_STOPS]
+    drops = road[RD_DROPS]
+    acc = road[RD_ACC]
+    brk = road[RD_BRK]
     dt0 = par[P_DT]
     cap = out.shape[0]
     nseg = cyc.shape[0]
@@ -1198,17 +1268,17 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
                     # engine idles (or is off); ramp from the previous engine speed to idle
                     if eng_off:
                         p_aux_off = interp_tab(idle, aux, 0, 1)
-                        _write(out, n, t, dt, s, s, 0.0, 0.0, 0.0, grad, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                               0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, A_STOP, 0.0, p_aux_off, 0.0,
-                               0.0, 0.0)
+                        _write(out, n, (t, dt, s, s, 0.0, 0.0, 0.0, grad, 0), (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+                               (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+                               (A_STOP, 0.0, p_aux_off, 0.0, 0.0, 0.0))
                         p_prev = 0.0
                         w_eng = idle
                     else:
                         w1 = w_eng
-                        r = _neutral_step(0.0, 0.0, dt, sinb, cosb, w1, idle, p_prev, par, cda, fl, aux)
-                        _write(out, n, t, dt, s, s, 0.0, 0.0, 0.0, grad, 0, w1, idle, r[6], r[7], r[8], 0.0, 0.0,
-                               0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, r[9], r[10], r[11], 0.0, A_STOP, 1.0, 0.0,
-                               0.0, 0.0, 0.0)
+                        r = _neutral_step(0.0, 0.0, dt, sinb, cosb, w1, idle, p_prev, pt)
+                        _write(out, n, (t, dt, s, s, 0.0, 0.0, 0.0, grad, 0), (w1, idle, r[6], r[7], r[8], 0.0),
+                               (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, r[9], r[10], r[11], 0.0),
+                               (A_STOP, 1.0, 0.0, 0.0, 0.0, 0.0))
                         p_prev = r[6] * 0.5 * (w1 + idle)
                         w_eng = idle
                     n += 1
@@ -1222,7 +1292,7 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
                 stop_rem = -1.0
             if s >= s_end - 1e-6:
                 break
-            g_start = start_gear(sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd, pdn)
+            g_start = start_gear(sinb, cosb, pt, sh)
             if gear == 0 or ti_rem > 0.0 or gear > g_start:
                 # (re)launch: also after the vehicle came to rest on the road in a drive gear
                 gear = g_start
@@ -1270,11 +1340,13 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
                 a_stop = -v1 / tau
                 # the clutch is open for the last metres (engine idles)
                 w1 = w_eng
-                r = _neutral_step(a_stop, v1, tau, sinb, cosb, w1, idle, p_prev, par, cda, fl, aux)
+                r = _neutral_step(a_stop, v1, tau, sinb, cosb, w1, idle, p_prev, pt)
                 ds = drops[k_lim, 0] - s
-                _write(out, n, t, tau, s, drops[k_lim, 0], v1, 0.0, vt_seg, grad, 0, w1, idle, r[6], r[7], r[8],
-                       0.0, 0.0, r[1] * ds / tau, r[2] * ds / tau, r[3] * ds / tau, r[4] * ds / tau,
-                       r[5] * ds / tau, 0.0, 0.0, 0.0, r[9], r[10], r[11], 0.0, A_BRAKE, 1.0, 0.0, 0.0, 0.0, 0.0)
+                _write(out, n, (t, tau, s, drops[k_lim, 0], v1, 0.0, vt_seg, grad, 0),
+                       (w1, idle, r[6], r[7], r[8], 0.0),
+                       (0.0, r[1] * ds / tau, r[2] * ds / tau, r[3] * ds / tau, r[4] * ds / tau, r[5] * ds / tau,
+                        0.0, 0.0, 0.0, r[9], r[10], r[11], 0.0),
+                       (A_BRAKE, 1.0, 0.0, 0.0, 0.0, 0.0))
                 p_prev = out[n, C_PFC]
                 w_eng = idle
                 gear = 0
@@ -1298,8 +1370,7 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
 
         # ---------------- look-ahead coasting decision ------------------------------------------------------
         if par[P_LAC_ON] > 0.5 and lac_k < 0 and v1 >= par[P_LAC_MIN_V] and gear > 0 and not eco:
-            lac_k = lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, par, cyc, drops, dfv, dfd, cda, fl, aux,
-                              gears)
+            lac_k = lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road)
             if lac_k < 0 and ti_rem <= 0.0:
                 # the coasting start point lies within this step (cruising at v1): the step ends there, so that
                 # coasting starts at the point and not up to one step length after it
@@ -1307,8 +1378,7 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
                 seg2 = seg
                 while seg2 + 1 < nseg and cyc[seg2 + 1, 0] <= s2:
                     seg2 += 1
-                if lac_start(s2, v1, seg2, cyc[seg2, 2], cyc[seg2, 3], gear, ti_rem, dptr, par, cyc, drops, dfv,
-                             dfd, cda, fl, aux, gears) >= 0:
+                if lac_start(s2, v1, seg2, cyc[seg2, 2], cyc[seg2, 3], gear, ti_rem, dptr, pt, road) >= 0:
                     lo = s
                     hi = s2
                     for _ in range(30):
@@ -1316,8 +1386,7 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
                         seg2 = seg
                         while seg2 + 1 < nseg and cyc[seg2 + 1, 0] <= mid:
                             seg2 += 1
-                        if lac_start(mid, v1, seg2, cyc[seg2, 2], cyc[seg2, 3], gear, ti_rem, dptr, par, cyc, drops,
-                                     dfv, dfd, cda, fl, aux, gears) >= 0:
+                        if lac_start(mid, v1, seg2, cyc[seg2, 2], cyc[seg2, 3], gear, ti_rem, dptr, pt, road) >= 0:
                             hi = mid
                         else:
                             lo = mid
@@ -1332,19 +1401,18 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
             # driver wants to accelerate from the start of this step, so the drivetrain engages now - the start
             # gear with the clutch slipping if its speed is still at most idle, otherwise the gear for the speed
             # after the traction interruption - instead of rolling for one more step (a delay of one step length)
-            gc = start_gear(sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd, pdn)
+            gc = start_gear(sinb, cosb, pt, sh)
             w_c = v1 / par[P_RDYN] * par[P_AXLE] * gears[gc - 1, 0]
             if w_c <= idle * 1.001:
                 gear = gc
             else:
-                next_gear = gear_for_speed(v1, sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret,
-                                           pd, pdn, pu, pun)
+                next_gear = gear_for_speed(v1, sinb, cosb, pt, sh)
                 ti_rem = ti_dur if ti_dur > 0.0 else 1e-3
         if ti_rem > 0.0 or gear == 0 or eco:
             in_ti = ti_rem > 0.0
             if in_ti and ti_rem < dt:
                 dt = ti_rem
-            a_free = free_roll_acceleration(v1, dt, sinb, cosb, par, cda)
+            a_free = free_roll_acceleration(v1, dt, sinb, cosb, pt)
             a = a_free
             action = A_SHIFT if in_ti else (A_ECOROLL if eco else A_ROLL)
             v_lim = vt_seg + par[P_OS_OVER] if par[P_OS_MODE] > 0.5 else vt_seg
@@ -1368,14 +1436,15 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
             else:
                 w2 = idle
             w1 = w_eng
-            r = _neutral_step(a, v1, dt, sinb, cosb, w1, w2, p_prev, par, cda, fl, aux)
+            r = _neutral_step(a, v1, dt, sinb, cosb, w1, w2, p_prev, pt)
             ds = v1 * dt + 0.5 * a * dt * dt
             if s + ds > s_end:
                 ds = s_end - s
             ti_flag = 1.0 if in_ti else 0.0
-            _write(out, n, t, dt, s, s + ds, v1, r[0], vt_seg, grad, 0, w1, w2, r[6], r[7], r[8], 0.0, 0.0,
-                   r[1] * ds / dt, r[2] * ds / dt, r[3] * ds / dt, r[4] * ds / dt, r[5] * ds / dt, 0.0, 0.0, 0.0,
-                   r[9], r[10], r[11], 0.0, action, 1.0, 0.0, 0.0, ti_flag, 0.0)
+            _write(out, n, (t, dt, s, s + ds, v1, r[0], vt_seg, grad, 0), (w1, w2, r[6], r[7], r[8], 0.0),
+                   (0.0, r[1] * ds / dt, r[2] * ds / dt, r[3] * ds / dt, r[4] * ds / dt, r[5] * ds / dt, 0.0, 0.0,
+                    0.0, r[9], r[10], r[11], 0.0),
+                   (action, 1.0, 0.0, 0.0, ti_flag, 0.0))
             p_prev = out[n, C_PFC]
             n += 1
             t += dt
@@ -1391,8 +1460,7 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
             elif eco:
                 if v < vt_seg - par[P_OS_UNDER] or v < par[P_OS_MIN_V]:
                     eco = False
-                    gc = gear_for_speed(v, sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd,
-                                        pdn, pu, pun)
+                    gc = gear_for_speed(v, sinb, cosb, pt, sh)
                     next_gear = gc
                     ti_rem = ti_dur if ti_dur > 0.0 else 1e-3
             if v <= 1e-9 and not (sptr < nstop and abs(s - stops[sptr, 0]) < 1e-6):
@@ -1403,9 +1471,8 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
 
         # ---------------- engaged gear: driver decision ---------------------------------------------------
         g = gear
-        a, res, f_brake, action, flag, a_des = engaged_step(dt, g, s, v1, vt_seg, sinb, cosb, lac_k, dptr, p_prev,
-                                                            par, acc, brk, drops, cda, fl, aux, gears, lm_w, lm_t,
-                                                            lm_l, lm_n, ret, a_allow)
+        a, res, f_brake, action, flag, a_des = engaged_step(dt, g, (s, v1, vt_seg, sinb, cosb), lac_k, dptr,
+                                                            p_prev, pt, road, a_allow)
         if flag == 1:
             eco = True
             gear = 0
@@ -1417,16 +1484,14 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
             hi = dt
             for _ in range(40):
                 mid = 0.5 * (lo + hi)
-                r_m = eval_engaged(-v1 / mid, v1, mid, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w,
-                                   lm_t, lm_l, lm_n, ret)
+                r_m = eval_engaged(-v1 / mid, v1, mid, g, sinb, cosb, 0.0, p_prev, pt)
                 if r_m[1] > r_m[2]:
                     hi = mid
                 else:
                     lo = mid
             dt = lo
             a = -v1 / dt
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, par, cda, fl, aux, gears, lm_w, lm_t, lm_l,
-                               lm_n, ret)
+            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
         if v1 <= 1e-9 and a <= 1e-12 and res[1] > res[2]:
             # standing start on a grade while the full load builds up (PT1): the brake holds the vehicle (hill
             # holder, brake force < 0 = uphill, no work at standstill) and the engine delivers its transient
@@ -1434,14 +1499,12 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
             b_lo = 0.0
             e_lo = res[1] - res[2]
             b_hi = -(res[8] + res[9])
-            r_hi = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, par, cda, fl, aux, gears, lm_w, lm_t,
-                                lm_l, lm_n, ret)
+            r_hi = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, pt)
             e_hi = r_hi[1] - r_hi[2]
             if e_hi <= 0.0:
                 for _ in range(40):
                     b_m = b_lo - e_lo * (b_hi - b_lo) / (e_hi - e_lo)
-                    r_m = eval_engaged(a, v1, dt, g, sinb, cosb, b_m, p_prev, par, cda, fl, aux, gears, lm_w, lm_t,
-                                       lm_l, lm_n, ret)
+                    r_m = eval_engaged(a, v1, dt, g, sinb, cosb, b_m, p_prev, pt)
                     e_m = r_m[1] - r_m[2]
                     if e_m > 0.0:
                         b_lo = b_m
@@ -1478,8 +1541,7 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
             if tau <= 1e-9:
                 tau = 1e-9
             dt = tau
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, par, cda, fl, aux, gears, lm_w, lm_t,
-                               lm_l, lm_n, ret)
+            res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt)
             last = True
 
         # ---------------- gear-shift decision (located within the step) ---------------------------------
@@ -1487,30 +1549,26 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
         if slip > 0.5 and not last and g > 1 and res[4] > 0.0:
             # the clutch slips in a drive gear above the launch gear (its speed fell below idle, e.g. on a
             # climb): forced downshift (GearShift_AMT.md, engine speed below idle), to the launch gear at most
-            g_start = start_gear(sinb, cosb, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd, pdn)
+            g_start = start_gear(sinb, cosb, pt, sh)
             if g_start < g:
-                target = choose_downshift(g, True, a, v1, dt, sinb, cosb, res[19], par, cda, fl, aux, gears, lm_w,
-                                          lm_t, lm_l, lm_n, ret, pd, pdn)
+                target = choose_downshift(g, True, a, v1, dt, sinb, cosb, res[19], pt, sh)
                 if target < g_start:
                     target = g_start
         if slip < 0.5 and not last:
-            target = shift_decision(g, t + dt, a, a_des, v1, dt, sinb, cosb, p_prev, res, t_last_shift, t_last_up,
-                                    t_last_down, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret, pd, pdn, pu,
-                                    pun)
+            target = shift_decision(g, t + dt, (a, a_des, v1, dt, sinb, cosb), p_prev, res,
+                                    (t_last_shift, t_last_up, t_last_down), pt, sh)
             if target > 0 and target != g and par[P_EVENT_ITER] > 0.0:
                 lo = 0.0
                 hi = dt
                 for _ in range(int(par[P_EVENT_ITER])):
                     mid = 0.5 * (lo + hi)
-                    am, rm, fbm, actm, flm, adm = engaged_step(mid, g, s, v1, vt_seg, sinb, cosb, lac_k, dptr, p_prev,
-                                                              par, acc, brk, drops, cda, fl, aux, gears, lm_w, lm_t,
-                                                              lm_l, lm_n, ret, -2.0 * BIG)
+                    am, rm, fbm, actm, flm, adm = engaged_step(mid, g, (s, v1, vt_seg, sinb, cosb), lac_k, dptr,
+                                                              p_prev, pt, road, -2.0 * BIG)
                     if flm != 0 or rm[19] < idle - 1e-9:
                         lo = mid
                         continue
-                    tg = shift_decision(g, t + mid, am, adm, v1, mid, sinb, cosb, p_prev, rm, t_last_shift,
-                                        t_last_up, t_last_down, par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret,
-                                        pd, pdn, pu, pun)
+                    tg = shift_decision(g, t + mid, (am, adm, v1, mid, sinb, cosb), p_prev, rm,
+                                        (t_last_shift, t_last_up, t_last_down), pt, sh)
                     if tg > 0 and tg != g:
                         hi = mid
                         a = am
@@ -1531,7 +1589,7 @@ def run_kernel(par, cyc, stops, drops, acc, brk, dfv, dfd, cda, fl, aux, gears, 
                 return n, S_STALL, s
         else:
             stall_count = 0
-        _record_engaged(out, n, t, dt, s, s + ds, v1, vt_seg, grad, g, res, f_brake, action, slip)
+        _record_engaged(out, n, (t, dt, s, s + ds, v1, vt_seg, grad, g), res, f_brake, action, slip)
         if res[1] >= res[2] * (1.0 - 1e-6) and res[1] > 0.0:
             p_prev = res[20]          # at full load: PT1 state at the end of the step
         else:

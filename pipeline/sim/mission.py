@@ -62,12 +62,10 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle) -> np.ndarray:
     t_est = float(cycle.stops[:, 1].sum()) + cycle.length_m / 3.0
     cap = int(t_est / dt) + 2000
     run_kernel = kernel_entry()[0]
+    pt, sh, road = kernel_groups(setup, cycle, par)
     for _ in range(6):
         out = np.empty((cap, K.N_COL))
-        n, status, s_at = run_kernel(par, cycle.segments, cycle.stops, cycle.drops, setup.acc, setup.brk,
-                                       setup.dfv, setup.dfd, setup.cda, setup.fl, setup.aux, setup.gears,
-                                       setup.lm_w, setup.lm_t, setup.lm_l, setup.lm_n, setup.ret, setup.pd,
-                                       setup.pdn, setup.pu, setup.pun, out)
+        n, status, s_at = run_kernel(pt, sh, road, out)
         if status == K.S_CAPACITY:
             cap *= 2
             continue
@@ -85,6 +83,19 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle) -> np.ndarray:
                 f"{f['peak_torque_nm']:.0f} N·m)")
         return out[:n].copy()
     raise SimulationError(f"cycle '{cycle.name}': step capacity exceeded")
+
+
+def kernel_groups(setup: SimulationSetup, cycle: PreparedCycle, par: np.ndarray) -> tuple:
+    """The loop's argument groups ``(pt, sh, road)`` (tuples of C-contiguous float64 arrays in the order of the
+    ``PT_*``, ``SH_*`` and ``RD_*`` indices of :mod:`pipeline.sim.kernel`, the types of
+    :data:`pipeline.sim.aot.ENTRY_ARGS`)."""
+    c = np.ascontiguousarray
+    pt = tuple(c(a, dtype=float) for a in (par, setup.cda, setup.fl, setup.aux, setup.gears, setup.lm_w,
+                                           setup.lm_t, setup.lm_l, setup.lm_n, setup.ret))
+    sh = tuple(c(a, dtype=float) for a in (setup.pd, setup.pdn, setup.pu, setup.pun))
+    road = tuple(c(a, dtype=float) for a in (cycle.segments, cycle.stops, cycle.drops, setup.acc, setup.brk,
+                                             setup.dfv, setup.dfd))
+    return pt, sh, road
 
 
 def climb_forces_kn(setup: SimulationSetup, sinb: float, cosb: float) -> dict:

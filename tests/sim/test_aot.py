@@ -18,7 +18,12 @@ def test_the_install_built_the_extension_from_these_sources():
 def test_entry_arguments_list_every_parameter_of_the_loop():
     params = list(inspect.signature(getattr(K.run_kernel, "py_func", K.run_kernel)).parameters)
     assert len(aot.ENTRY_ARGS) == len(params)
-    assert params[0] == "par" and params[-1] == "out"
+    assert params == ["pt", "sh", "road", "out"]
+    # each group lists one array dimension per member of its index constants
+    groups = {"PT_": aot.ENTRY_ARGS[0], "SH_": aot.ENTRY_ARGS[1], "RD_": aot.ENTRY_ARGS[2]}
+    for prefix, dims in groups.items():
+        idx = sorted(v for k, v in vars(K).items() if k.startswith(prefix) and isinstance(v, int))
+        assert idx == list(range(len(dims))), prefix
 
 
 def test_extension_of_other_sources_is_not_used(monkeypatch):
