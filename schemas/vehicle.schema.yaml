@@ -12,6 +12,90 @@ $defs:
     type: array
     minItems: 2
     items: {type: array, minItems: 3, maxItems: 3, items: {type: number}}
+  soc_table:
+    type: array
+    minItems: 2
+    description: "[[soc (0..1, strictly increasing), value], ...]; linear, constant beyond the table"
+    items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
+  electrical_system:
+    type: object
+    additionalProperties: false
+    required: [type]
+    description: >
+      Vehicle electrical system (seed §4.3.4): consumers, the vehicle's alternator (ISO 8854 map and capacity
+      of alternators/<alternator>/), optional battery (seed Eq. 12) and charging strategy.
+    properties:
+      type: {const: electrical-system}
+      name: {$ref: "#/$defs/id", default: electrical, description: "column stem of its modal and summary values"}
+      constant_power_w: {type: number, minimum: 0, maximum: 20000, default: 0, description: "electrical power besides the consumer list [W]"}
+      consumers:
+        type: array
+        default: []
+        description: "consumer list (seed Table 1): P_effect = quantity x power_w x usage"
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, power_w]
+          properties:
+            name: {type: string, minLength: 1}
+            quantity: {type: integer, minimum: 1, maximum: 1000, default: 1}
+            power_w: {type: number, minimum: 0, maximum: 20000, description: "single power [W]"}
+            usage:
+              description: "usage factor 0..1, one number or per mission profile ({long-haul: 0.5, default: 0.3})"
+              default: 1.0
+              type: [number, object]
+              minimum: 0
+              maximum: 1
+              minProperties: 1
+              propertyNames: {pattern: "^[A-Za-z0-9-]+$"}
+              additionalProperties: {type: number, minimum: 0, maximum: 1}
+      alternator:
+        type: object
+        additionalProperties: false
+        properties:
+          strategy:
+            type: string
+            enum: [conventional, smart]
+            default: conventional
+            description: >
+              conventional = voltage-regulated (supplies the demand, recharges below recharge_below_soc); smart =
+              charges at capacity in overrun (braking, coasting, motoring), relieves the engine in traction
+              (seed §4.3.4.3)
+          efficiency: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "used when the vehicle has no alternator map"}
+      battery:
+        type: object
+        additionalProperties: false
+        required: [capacity_ah]
+        properties:
+          capacity_ah: {type: number, exclusiveMinimum: 0, maximum: 5000}
+          soc_min: {type: number, minimum: 0, maximum: 1, default: 0.6}
+          soc_max: {type: number, minimum: 0, maximum: 1, default: 0.9}
+          soc_initial: {type: number, minimum: 0, maximum: 1, default: 0.75}
+          open_circuit_voltage_v: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 25.6}
+          open_circuit_voltage_table: {$ref: "#/$defs/soc_table", description: "[[soc, V]] (overrides open_circuit_voltage_v)"}
+          internal_resistance_ohm: {type: number, minimum: 0, maximum: 10, default: 0.02}
+          internal_resistance_table: {$ref: "#/$defs/soc_table", description: "[[soc, ohm]] (overrides internal_resistance_ohm)"}
+          max_charge_power_w: {type: number, minimum: 0, maximum: 200000, default: 3000}
+          max_discharge_power_w: {type: number, minimum: 0, maximum: 200000, default: 3000}
+      strategy:
+        type: object
+        additionalProperties: false
+        properties:
+          traction_battery_share_soc:
+            type: array
+            minItems: 2
+            maxItems: 2
+            items: {type: number, minimum: 0, maximum: 1}
+            description: "smart: battery share of the demand in traction 0 at the first SOC, 1 at the second (default [soc_initial, soc_max])"
+          recharge_below_soc: {type: number, minimum: 0, maximum: 1, description: "recharge below this SOC (default soc_initial)"}
+          recharge_power_w: {type: number, minimum: 0, maximum: 100000, default: 500}
+      charge_balance:
+        type: string
+        enum: [fuel-correction, iterate]
+        default: fuel-correction
+        description: >
+          fuel-correction = correct the fuel for the battery energy change (Willans, seed §4.3.4.1 fn 19);
+          iterate = repeat the mission from its end SOC until |dSOC| <= 0.1 %, correct any remainder
 properties:
   name: {type: string}
   synthetic: {type: boolean, default: false}
@@ -157,6 +241,20 @@ properties:
           max_speed_kmh: {type: number, default: 5}
           min_time_s: {type: number, default: 5}
           delay_s: {type: number, default: 5}
+  components:
+    type: array
+    default: []
+    description: >
+      components with state simulated in the step loop (docs/simulation.md, Components); each item has a type
+      and the keys of that type's definition
+    items:
+      type: object
+      required: [type]
+      properties:
+        type: {type: string, enum: [electrical-system]}
+      allOf:
+        - if: {properties: {type: {const: electrical-system}}, required: [type]}
+          then: {$ref: "#/$defs/electrical_system"}
   missions:
     type: array
     minItems: 1

@@ -425,6 +425,11 @@ def fill_defaults(data: Any, schema: dict, root: dict | None = None) -> Any:
             for key in out:
                 if key not in props:
                     out[key] = fill_defaults(out[key], addl, root)
+        for sub in schema.get("allOf") or []:
+            # conditional parts (``if``/``then``): the defaults of the part whose condition the instance meets
+            if isinstance(sub, dict) and "if" in sub and "then" in sub:
+                if jsonschema.Draft202012Validator(sub["if"]).is_valid(out):
+                    out = fill_defaults(out, _resolve(sub["then"], root), root)
         return out
     if isinstance(data, list) and isinstance(schema.get("items"), dict):
         return [fill_defaults(v, schema["items"], root) for v in data]
@@ -534,6 +539,7 @@ def _vehicle_checks(data: dict, path: str, node) -> list[Violation]:
                                         f"({limit:g} kg)", column=f"loadings.{name}",
                         value=f"{masses[0]:g} + {masses[1]:g} + {payload:g} = {total:g} kg"
                               f"{_line_note(node, ['loadings', name])}"))
+    out += _component_checks(data, path, node)
     missions = data.get("missions")
     if isinstance(missions, list):
         names_seen: dict[str, int] = {}
@@ -558,6 +564,69 @@ def _vehicle_checks(data: dict, path: str, node) -> list[Violation]:
                             value=f"{ld!r} not in loadings ({', '.join(map(str, loadings))})"
                                   f"{_line_note(node, ['missions', i, 'loadings', j])}",
                         ))
+    return out
+
+
+def _is_num(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _component_checks(data: dict, path: str, node) -> list[Violation]:
+    """Cross-checks of ``components``: one electrical system at most; its battery's SOC window ordered
+    (soc_min < soc_max, soc_initial within it), SOC tables strictly increasing within 0..1 with positive
+    values; the smart strategy needs a battery; the traction-share SOCs increasing."""
+    out: list[Violation] = []
+    comps = data.get("components")
+    if not isinstance(comps, list):
+        return out
+    elec = [i for i, c in enumerate(comps) if isinstance(c, dict) and c.get("type") == "electrical-system"]
+    if len(elec) > 1:
+        out.append(Violation(file=path, rule="at most one component of type electrical-system",
+                             column=f"components[{elec[1]}].type",
+                             value=f"{len(elec)} electrical systems{_line_note(node, ['components', elec[1]])}"))
+    for i in elec:
+        c = comps[i]
+        where = ["components", i]
+        batt = c.get("battery")
+        alt = c.get("alternator") if isinstance(c.get("alternator"), dict) else {}
+        if alt.get("strategy") == "smart" and not isinstance(batt, dict):
+            out.append(Violation(file=path, rule="a smart alternator strategy needs a battery (battery.capacity_ah)",
+                                 column=f"components[{i}].battery",
+                                 value=f"strategy smart without battery{_line_note(node, [*where, 'alternator'])}"))
+        if not isinstance(batt, dict):
+            continue
+        lo, hi = batt.get("soc_min", 0.6), batt.get("soc_max", 0.9)
+        ini = batt.get("soc_initial", 0.75)
+        if _is_num(lo) and _is_num(hi) and _is_num(ini) and not (lo < hi and lo <= ini <= hi):
+            out.append(Violation(file=path, rule="battery SOC window soc_min < soc_max with soc_min <= soc_initial <= "
+                                                 "soc_max", column=f"components[{i}].battery.soc_initial",
+                                 value=f"soc_min {lo:g}, soc_initial {ini:g}, soc_max {hi:g}"
+                                       f"{_line_note(node, [*where, 'battery'])}"))
+        for key in ("open_circuit_voltage_table", "internal_resistance_table"):
+            tab = batt.get(key)
+            if not isinstance(tab, list) or not all(isinstance(r, list) and len(r) == 2 and all(map(_is_num, r))
+                                                    for r in tab):
+                continue
+            for j, r in enumerate(tab):
+                bad = []
+                if not 0.0 <= r[0] <= 1.0:
+                    bad.append(f"soc {r[0]:g} outside 0..1")
+                if j > 0 and not r[0] > tab[j - 1][0]:
+                    bad.append(f"soc {r[0]:g} after {tab[j - 1][0]:g}")
+                if (r[1] <= 0) if key.startswith("open") else (r[1] < 0):
+                    bad.append(f"value {r[1]:g}")
+                if bad:
+                    rule = (f"{key}: soc strictly increasing within 0..1, "
+                            + ("voltage > 0" if key.startswith("open") else "resistance >= 0"))
+                    out.append(Violation(file=path, rule=rule, column=f"components[{i}].battery.{key}[{j}]",
+                                         value="; ".join(bad) + _line_note(node, [*where, "battery", key, j])))
+        strat = c.get("strategy") if isinstance(c.get("strategy"), dict) else {}
+        share = strat.get("traction_battery_share_soc")
+        if isinstance(share, list) and len(share) == 2 and all(map(_is_num, share)) and not share[0] < share[1]:
+            out.append(Violation(file=path, rule="traction_battery_share_soc increasing ([soc at share 0, soc at "
+                                                 "share 1])", column=f"components[{i}].strategy."
+                                                                     "traction_battery_share_soc",
+                                 value=f"{share}{_line_note(node, [*where, 'strategy'])}"))
     return out
 
 
@@ -589,7 +658,29 @@ def read_vehicle_yaml(path: str | Path) -> dict:
 def read_alternator_yaml(path: str | Path, fill_defaults: bool = True) -> dict:
     """``alternators/<id>/alternator.yaml`` validated with ``schemas/alternator.schema.yaml``; defaults filled
     unless ``fill_defaults`` is False (then only the keys of the file)."""
-    return _read_yaml(path, "alternator", None, defaults=fill_defaults)
+    return _read_yaml(path, "alternator", _alternator_checks, defaults=fill_defaults)
+
+
+def _alternator_checks(data: dict, path: str, node) -> list[Violation]:
+    """``max_current``: alternator speeds strictly increasing, currents > 0."""
+    out: list[Violation] = []
+    tab = data.get("max_current")
+    if not isinstance(tab, list):
+        return out
+    for j, r in enumerate(tab):
+        if not (isinstance(r, list) and len(r) == 2 and all(map(_is_num, r))):
+            continue
+        bad = []
+        if j > 0 and isinstance(tab[j - 1], list) and len(tab[j - 1]) == 2 and _is_num(tab[j - 1][0]) \
+                and not r[0] > tab[j - 1][0]:
+            bad.append(f"speed {r[0]:g} rpm after {tab[j - 1][0]:g} rpm")
+        if not r[1] > 0:
+            bad.append(f"current {r[1]:g} A")
+        if bad:
+            out.append(Violation(file=str(path), rule="max_current: alternator speeds strictly increasing, "
+                                                      "max_current_a > 0", column=f"max_current[{j}]",
+                                 value="; ".join(bad) + _line_note(node, ["max_current", j])))
+    return out
 
 
 def read_whr_yaml(path: str | Path, fill_defaults: bool = True) -> dict:

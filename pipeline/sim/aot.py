@@ -32,14 +32,15 @@ MODULE = "_kernel_aot"
 ENTRY = "run_kernel"
 
 #: Files (in this folder) whose content determines the compiled code.
-KERNEL_SOURCES = ("kernel.py", "jit.py")
+KERNEL_SOURCES = ("kernel.py", "components.py", "jit.py")
 
 #: Argument types of :data:`ENTRY`: the number of dimensions of each C-contiguous float64 array, a nested
 #: tuple for a tuple of arrays.  Must list :func:`pipeline.sim.kernel.run_kernel`'s parameters in order:
-#: ``pt`` (powertrain: par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret), ``sh`` (shift polygons: pd, pdn,
+#: ``pt`` (powertrain: par, cda, fl, aux, gears, lm_w, lm_t, lm_l, lm_n, ret and the components' cpar, ctab,
+#: cst), ``sh`` (shift polygons: pd, pdn,
 #: pu, pun), ``road`` (cycle and driver: cyc, stops, drops, acc, brk, dfv, dfd) and ``out``;
 #: ``tests/sim/test_aot.py`` and ``tests/sim/test_jit.py`` check it against the just-in-time signature.
-ENTRY_ARGS = ((1, 2, 2, 2, 2, 2, 2, 3, 2, 2), (3, 1, 3, 1), (2, 2, 2, 2, 2, 2, 2), 2)
+ENTRY_ARGS = ((1, 2, 2, 2, 2, 2, 2, 3, 2, 2, 2, 1, 2), (3, 1, 3, 1), (2, 2, 2, 2, 2, 2, 2), 2)
 
 #: Return type of :data:`ENTRY`: (rows written, status, distance of the status [m]).
 ENTRY_RETURN = ("int64", "int64", "float64")

@@ -26,6 +26,7 @@ CODE_MODULES = (
     "pipeline.models.vehicle", "pipeline.models.driver", "pipeline.models.shift", "pipeline.models.engine",
     "pipeline.models.fuel", "pipeline.models.auxiliaries", "pipeline.models.fuel_map",
     "pipeline.models.full_load", "pipeline.models.gearbox_loss", "pipeline.models.alternator",
+    "pipeline.sim.components", "pipeline.sim.component_setup",
 )
 
 
@@ -46,13 +47,21 @@ def run_specs(vehicle: dict) -> list[RunSpec]:
 
 
 def mission_setup(inputs: VehicleInputs, spec: RunSpec, time_step_s: float | None = None) -> SimulationSetup:
-    """Loop setup of one run (auxiliaries with the mission's engine electrical power)."""
+    """Loop setup of one run (auxiliaries and components with the mission's engine electrical power: the
+    electrical system component takes it when the vehicle declares one, else the first alternator auxiliary)."""
+    from .component_setup import build_components, has_electrical_system
+    from .kernel import N_COL
+
     _, _, p_el = inputs.mission_factors(spec.mission_profile)
-    auxs = build_auxiliaries(inputs.vehicle, p_el, inputs.alternator_map,
+    p_el_aux = 0.0 if has_electrical_system(inputs.vehicle) else p_el
+    auxs = build_auxiliaries(inputs.vehicle, p_el_aux, inputs.alternator_map,
                              inputs.alternator.get("pulley_ratio"), inputs.alternator.get("belt_efficiency"),
                              inputs.alternator_speeds_rpm)
-    return build_setup(inputs.vehicle, inputs.engine, inputs.gearbox, inputs.full_load, inputs.loss_maps, auxs,
-                       spec.loading, time_step_s, source=inputs.paths.get("vehicle", "vehicle"))
+    setup = build_setup(inputs.vehicle, inputs.engine, inputs.gearbox, inputs.full_load, inputs.loss_maps, auxs,
+                        spec.loading, time_step_s, source=inputs.paths.get("vehicle", "vehicle"))
+    setup.components = build_components(inputs.vehicle, spec.mission_profile, p_el, inputs.alternator_map,
+                                        inputs.alternator, N_COL)
+    return setup
 
 
 def vehicle_max_speed_kmh(vehicle: dict) -> float:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 
+from .components import components_advance, components_power
 from .jit import jit
 
 # --- groups of arrays handed to the loop (tuples; numba passes them as one argument) ---------------------
@@ -35,6 +36,10 @@ PT_LM_T = 6
 PT_LM_L = 7
 PT_LM_N = 8
 PT_RET = 9
+# ... and the components (pipeline.sim.components): parameter rows, flat tables, state rows (updated in place)
+PT_CPAR = 10
+PT_CTAB = 11
+PT_CST = 12
 # sh, the shift polygons: downshift lines (gear, point, torque/speed), their point counts, upshift lines, counts
 SH_PD = 0
 SH_PDN = 1
@@ -135,7 +140,8 @@ C_AUX_OFF = 34
 C_SLIP = 35
 C_TI = 36
 C_WG2 = 37
-N_COL = 38
+C_PCOMP = 38    # crankshaft power of the components (as used in the powertrain evaluation)
+N_COL = 39      # the components' modal outputs follow from column N_COL on
 
 # --- driver actions --------------------------------------------------------------------------------------
 A_STOP = 0
@@ -430,13 +436,19 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     w_e = 0.5 * (w_e1 + w_e2)
     p_clutch = t_gin * (w_e - w_g)
     p_aux = interp_tab(w_e, aux, 0, 1)
+    p_comp = 0.0
+    p_aux_all = p_aux
+    if pt[PT_CPAR].shape[0] > 0:
+        op = (dt, vavg, (v2 - v1) / dt, w_e, t_gin, 1.0, 1.0)
+        p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], op)
+        p_aux_all = p_aux + p_comp
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
-    t_fc = t_gin + p_aux / w_e + t_ine
+    t_fc = t_gin + p_aux_all / w_e + t_ine
     t_st, t_drag, pt1 = full_load_at(w_e, fl)
     p_lim, p_dyn = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(pt))
     t_full = p_lim / w_e
     return (v2, t_fc, t_full, t_drag, t_gin, w_e1, w_e2, f_air, f_roll, f_grad, f_inert, p_ax, p_gbx, p_ret,
-            p_clutch, p_aux, t_ine * w_e, p_ing, f_dt, w_g2, p_dyn)
+            p_clutch, p_aux, t_ine * w_e, p_ing, f_dt, w_g2, p_dyn, p_comp)
 
 
 @jit
@@ -629,11 +641,11 @@ def braking_limit(s, v1, dt, a_max, drops, dptr, brk):
 def _write(out, n, kin, eng, pw, flags):
     """Write step row ``n``: ``kin = (t, dt, s1, s2, v1, v2, v_target, gradient, gear)``, ``eng = (w_e1, w_e2,
     T_fcmap, T_full, T_drag, T_out)``, ``pw = (P_wheel, P_air, P_roll, P_grad, P_inertia, P_brake, P_gbx,
-    P_axle, P_ret, P_clutch, P_aux, P_eng_inertia, P_gbx_inertia)``, ``flags = (action, engine_on, P_aux_off,
+    P_axle, P_ret, P_clutch, P_aux, P_eng_inertia, P_gbx_inertia, P_components)``, ``flags = (action, engine_on, P_aux_off,
     clutch_slip, traction_interruption, w_g2)``."""
     t, dt, s1, s2, v1, v2, vt, grad, gear = kin
     we1, we2, tfc, tfull, tdrag, tout = eng
-    pwheel, pair, proll, pgrad, pinv, pbrake, pgbx, paxle, pret, pclutch, paux, pine, ping = pw
+    pwheel, pair, proll, pgrad, pinv, pbrake, pgbx, paxle, pret, pclutch, paux, pine, ping, pcomp = pw
     action, eng_on, aux_off, slip, ti, wg2 = flags
     out[n, C_T] = t
     out[n, C_DT] = dt
@@ -664,6 +676,7 @@ def _write(out, n, kin, eng, pw, flags):
     out[n, C_PAUX] = paux
     out[n, C_PINE] = pine
     out[n, C_PING] = ping
+    out[n, C_PCOMP] = pcomp
     we = 0.5 * (we1 + we2)
     out[n, C_PFC] = tfc * we
     out[n, C_ACTION] = action
@@ -685,9 +698,22 @@ def _record_engaged(out, n, kin, res, f_brake, action, slip):
     ds = s2 - s1
     _write(out, n, (t, dt, s1, s2, v1, v2, vt, grad, gear), (res[5], res[6], res[1], res[2], res[3], res[4]),
            (res[18] * ds / dt, res[7] * ds / dt, res[8] * ds / dt, res[9] * ds / dt, res[10] * ds / dt,
-            f_brake * ds / dt, res[12], res[11], res[13], res[14], res[15], res[16], res[17]),
+            f_brake * ds / dt, res[12], res[11], res[13], res[14], res[15], res[16], res[17], res[21]),
            (action, 1.0, 0.0, slip, 0.0, res[19]))
     return v2
+
+
+@jit
+def components_update(pt, out, n):
+    """After step row ``n`` is written: the components' new state and modal outputs, at the operating point of
+    the row (the one their power was evaluated at in the powertrain evaluation of the step)."""
+    cpar = pt[PT_CPAR]
+    if cpar.shape[0] == 0:
+        return
+    row = out[n]
+    op = (row[C_DT], 0.5 * (row[C_V1] + row[C_V2]), row[C_A], 0.5 * (row[C_WE1] + row[C_WE2]), row[C_TOUT],
+          row[C_ENG_ON], 1.0 if row[C_GEAR] > 0.5 else 0.0)
+    components_advance(cpar, pt[PT_CTAB], pt[PT_CST], op, row)
 
 
 @jit
@@ -695,7 +721,7 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
     """Vehicle rolling with the drivetrain open; engine turns from ``w_e1`` to ``w_e2`` on its own.
 
     Returns end speed, forces, brake force, engine torque for the map, drag/full torque, clutch
-    (synchroniser) loss, aux and engine-inertia powers.
+    (synchroniser) loss, aux and engine-inertia powers, components' crank power.
     """
     par = pt[PT_PAR]
     fl = pt[PT_FL]
@@ -706,8 +732,14 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
         f_brake = 0.0  # free rolling (round-off of the quadratic root)
     w_e = 0.5 * (w_e1 + w_e2)
     p_aux = interp_tab(w_e, aux, 0, 1)
+    p_comp = 0.0
+    p_aux_all = p_aux
+    if pt[PT_CPAR].shape[0] > 0:
+        op = (dt, 0.5 * (v1 + v2), (v2 - v1) / dt, w_e, 0.0, 1.0, 0.0)
+        p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], op)
+        p_aux_all = p_aux + p_comp
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
-    t_fc = p_aux / w_e + t_ine
+    t_fc = p_aux_all / w_e + t_ine
     t_drag = interp_tab(w_e, fl, 0, 2)
     t_st = interp_tab(w_e, fl, 0, 1)
     pt1 = interp_tab(w_e, fl, 0, 3)
@@ -716,7 +748,7 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
     if t_fc < t_drag:
         p_clutch = (t_drag - t_fc) * w_e
         t_fc = t_drag
-    return v2, f_air, f_roll, f_grad, f_inert, f_brake, t_fc, t_full, t_drag, p_clutch, p_aux, t_ine * w_e
+    return v2, f_air, f_roll, f_grad, f_inert, f_brake, t_fc, t_full, t_drag, p_clutch, p_aux, t_ine * w_e, p_comp
 
 
 @jit
@@ -1269,16 +1301,18 @@ def run_kernel(pt, sh, road, out):
                     if eng_off:
                         p_aux_off = interp_tab(idle, aux, 0, 1)
                         _write(out, n, (t, dt, s, s, 0.0, 0.0, 0.0, grad, 0), (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-                               (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+                               (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
                                (A_STOP, 0.0, p_aux_off, 0.0, 0.0, 0.0))
+                        components_update(pt, out, n)
                         p_prev = 0.0
                         w_eng = idle
                     else:
                         w1 = w_eng
                         r = _neutral_step(0.0, 0.0, dt, sinb, cosb, w1, idle, p_prev, pt)
                         _write(out, n, (t, dt, s, s, 0.0, 0.0, 0.0, grad, 0), (w1, idle, r[6], r[7], r[8], 0.0),
-                               (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, r[9], r[10], r[11], 0.0),
+                               (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, r[9], r[10], r[11], 0.0, r[12]),
                                (A_STOP, 1.0, 0.0, 0.0, 0.0, 0.0))
+                        components_update(pt, out, n)
                         p_prev = r[6] * 0.5 * (w1 + idle)
                         w_eng = idle
                     n += 1
@@ -1345,8 +1379,9 @@ def run_kernel(pt, sh, road, out):
                 _write(out, n, (t, tau, s, drops[k_lim, 0], v1, 0.0, vt_seg, grad, 0),
                        (w1, idle, r[6], r[7], r[8], 0.0),
                        (0.0, r[1] * ds / tau, r[2] * ds / tau, r[3] * ds / tau, r[4] * ds / tau, r[5] * ds / tau,
-                        0.0, 0.0, 0.0, r[9], r[10], r[11], 0.0),
+                        0.0, 0.0, 0.0, r[9], r[10], r[11], 0.0, r[12]),
                        (A_BRAKE, 1.0, 0.0, 0.0, 0.0, 0.0))
+                components_update(pt, out, n)
                 p_prev = out[n, C_PFC]
                 w_eng = idle
                 gear = 0
@@ -1443,8 +1478,9 @@ def run_kernel(pt, sh, road, out):
             ti_flag = 1.0 if in_ti else 0.0
             _write(out, n, (t, dt, s, s + ds, v1, r[0], vt_seg, grad, 0), (w1, w2, r[6], r[7], r[8], 0.0),
                    (0.0, r[1] * ds / dt, r[2] * ds / dt, r[3] * ds / dt, r[4] * ds / dt, r[5] * ds / dt, 0.0, 0.0,
-                    0.0, r[9], r[10], r[11], 0.0),
+                    0.0, r[9], r[10], r[11], 0.0, r[12]),
                    (action, 1.0, 0.0, 0.0, ti_flag, 0.0))
+            components_update(pt, out, n)
             p_prev = out[n, C_PFC]
             n += 1
             t += dt
@@ -1590,6 +1626,7 @@ def run_kernel(pt, sh, road, out):
         else:
             stall_count = 0
         _record_engaged(out, n, (t, dt, s, s + ds, v1, vt_seg, grad, g), res, f_brake, action, slip)
+        components_update(pt, out, n)
         if res[1] >= res[2] * (1.0 - 1e-6) and res[1] > 0.0:
             p_prev = res[20]          # at full load: PT1 state at the end of the step
         else:

@@ -18,6 +18,7 @@ from ..models.engine import RPM_TO_RAD_PER_S
 from . import kernel as K
 from .aot import kernel_entry
 from .cycle import PreparedCycle
+from .component_setup import empty_components
 from .powertrain import SimulationSetup
 
 #: Tolerances of the checks stored with the summary.
@@ -54,17 +55,24 @@ class MissionResult:
         return modal_frame(self)
 
 
-def run_loop(setup: SimulationSetup, cycle: PreparedCycle) -> np.ndarray:
-    """Run the kernel; returns the filled step rows. Raises :class:`SimulationError` when the vehicle stalls."""
+def run_loop(setup: SimulationSetup, cycle: PreparedCycle, components=None) -> np.ndarray:
+    """Run the kernel; returns the filled step rows (``K.N_COL`` columns, then the components' outputs).
+    ``components`` (default ``setup.components``) with their initial state.  Raises :class:`SimulationError`
+    when the vehicle stalls."""
     par = setup.par.copy()
     par[K.P_S_END] = cycle.length_m
     dt = float(par[K.P_DT])
     t_est = float(cycle.stops[:, 1].sum()) + cycle.length_m / 3.0
     cap = int(t_est / dt) + 2000
     run_kernel = kernel_entry()[0]
-    pt, sh, road = kernel_groups(setup, cycle, par)
+    comps = components if components is not None else setup.components
+    if comps is None:
+        comps = empty_components()
+    pt, sh, road = kernel_groups(setup, cycle, par, comps)
+    n_col = K.N_COL + comps.n_columns
     for _ in range(6):
-        out = np.empty((cap, K.N_COL))
+        out = np.zeros((cap, n_col)) if comps.n_columns else np.empty((cap, n_col))
+        pt = pt[:K.PT_CST] + (comps.cst.copy(),)   # the state is updated in place: a fresh copy per run
         n, status, s_at = run_kernel(pt, sh, road, out)
         if status == K.S_CAPACITY:
             cap *= 2
@@ -85,13 +93,14 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle) -> np.ndarray:
     raise SimulationError(f"cycle '{cycle.name}': step capacity exceeded")
 
 
-def kernel_groups(setup: SimulationSetup, cycle: PreparedCycle, par: np.ndarray) -> tuple:
+def kernel_groups(setup: SimulationSetup, cycle: PreparedCycle, par: np.ndarray, comps) -> tuple:
     """The loop's argument groups ``(pt, sh, road)`` (tuples of C-contiguous float64 arrays in the order of the
     ``PT_*``, ``SH_*`` and ``RD_*`` indices of :mod:`pipeline.sim.kernel`, the types of
     :data:`pipeline.sim.aot.ENTRY_ARGS`)."""
     c = np.ascontiguousarray
     pt = tuple(c(a, dtype=float) for a in (par, setup.cda, setup.fl, setup.aux, setup.gears, setup.lm_w,
-                                           setup.lm_t, setup.lm_l, setup.lm_n, setup.ret))
+                                           setup.lm_t, setup.lm_l, setup.lm_n, setup.ret, comps.cpar, comps.ctab,
+                                           comps.cst))
     sh = tuple(c(a, dtype=float) for a in (setup.pd, setup.pdn, setup.pu, setup.pun))
     road = tuple(c(a, dtype=float) for a in (cycle.segments, cycle.stops, cycle.drops, setup.acc, setup.brk,
                                              setup.dfv, setup.dfd))
@@ -175,7 +184,7 @@ def energy_terms_kwh(steps: np.ndarray) -> dict:
 
 
 BALANCE_TERMS = ("e_air_kwh", "e_roll_kwh", "e_grad_kwh", "e_inertia_kwh", "e_brake_kwh", "e_gbx_axl_loss_kwh",
-                 "e_ret_loss_kwh", "e_clutch_loss_kwh", "e_aux_kwh")
+                 "e_ret_loss_kwh", "e_clutch_loss_kwh", "e_aux_kwh", "e_components_kwh")
 
 
 def engine_line_slope(fuel_g_per_h, p_fcmap_w, dt, engine_on) -> float:
@@ -232,7 +241,9 @@ def simulate_mission(setup: SimulationSetup, cycle: PreparedCycle, fuel_map, ful
     """
     from ..models.fuel_map import engine_fuel_rate
 
-    steps = run_loop(setup, cycle)
+    comps = setup.components if setup.components is not None else empty_components()
+    steps = run_loop(setup, cycle, comps)
+    steps, comps, iterations = _iterate_charge_balance(setup, cycle, comps, steps)
     dt = steps[:, K.C_DT]
     n_avg_rpm = 0.5 * (steps[:, K.C_WE1] + steps[:, K.C_WE2]) / RPM_TO_RAD_PER_S
     engine_on = steps[:, K.C_ENG_ON] > 0.5
@@ -263,9 +274,11 @@ def simulate_mission(setup: SimulationSetup, cycle: PreparedCycle, fuel_map, ful
         t_drag_idle = float(np.interp(idle_w, setup.fl[:, 0], setup.fl[:, 2]))
         e_ramp = 0.5 * float(setup.par[K.P_I_ENG]) * idle_w**2 + abs(t_drag_idle) * idle_w / 2.0 * ICE_START_TIME_S
         e_start_j = n_starts * e_ramp / ICE_START_ALTERNATOR_EFFICIENCY**2
+    comp_summary, balance_g, e_off_el_j = component_summary(comps, steps, fuel_gh, k_line, engine_on, iterations)
+    e_aux_off_j += e_off_el_j
     fuel_correction_g = k_line * (e_aux_off_j + e_start_j)
 
-    fuel_total_g = float(np.sum(fuel_gh * dt) / 3600.0) + fuel_correction_g
+    fuel_total_g = float(np.sum(fuel_gh * dt) / 3600.0) + fuel_correction_g + balance_g
     fuel_map_total_g = float(np.sum(fuel_map_gh * dt) / 3600.0)
     time_s = float(dt.sum())
     dist_km = float(steps[-1, K.C_S2]) / 1000.0
@@ -279,6 +292,8 @@ def simulate_mission(setup: SimulationSetup, cycle: PreparedCycle, fuel_map, ful
     load_t = setup.payload_kg / 1000.0
     co2_g_per_km = fuelmod.co2_from_fuel(fc_g_per_km, cmf)
     energies = energy_terms_kwh(steps)
+    if comps.infos:
+        energies["e_components_kwh"] = float(np.sum(steps[:, K.C_PCOMP] * dt)) / 3.6e6
     summary = {
         "mission": mission,
         "loading": loading,
@@ -309,12 +324,16 @@ def simulate_mission(setup: SimulationSetup, cycle: PreparedCycle, fuel_map, ful
         "fc_kg_per_100km": fc_kg_per_100km,
         "fc_kg_per_100tkm": fc_kg_per_100km / load_t if load_t > 0 else np.nan,
     })
+    summary.update(comp_summary)
 
     checks = run_checks(steps, energies, cycle, full_load, outside, aux_sum)
+    if comps.infos:
+        checks["energy_closure"] = energy_closure_check(comps, steps, energies)
+        checks["passed"] = all(v["passed"] for v in checks.values() if isinstance(v, dict))
     summary["checks_passed"] = bool(checks["passed"])
     return MissionResult(steps, fuel_map_gh, fuel_gh, outside, aux_w, summary, checks, cycle, setup,
                          extra={"carbon_mass_fraction": cmf, "engine_line_g_per_j": k_line, "n_engine_starts": n_starts,
-                                "alternator_capped": capped})
+                                "alternator_capped": capped, "components": comps})
 
 
 def alternator_shortfall(auxiliaries, engine_speed_rpm, engine_on) -> tuple[np.ndarray, np.ndarray]:
@@ -366,7 +385,7 @@ def run_checks(steps, energies, cycle: PreparedCycle, full_load, outside_map, au
     """Checks stored with the summary: energy balance, distance, full load / motoring / fuel-map flags, aux
     consistency, target speeds capped to the vehicle maximum speed."""
     e_engine = energies["e_fcmap_pos_kwh"] + energies["e_fcmap_neg_kwh"]
-    e_sum = sum(energies[k] for k in BALANCE_TERMS)
+    e_sum = sum(energies[k] for k in BALANCE_TERMS if k in energies)
     residual = e_engine - e_sum
     rel = abs(residual) / energies["e_fcmap_pos_kwh"] if energies["e_fcmap_pos_kwh"] > 0 else np.inf
     dist = float(steps[-1, K.C_S2])
@@ -471,7 +490,122 @@ def modal_frame(result: MissionResult) -> pd.DataFrame:
         "flag_outside_fuel_map": result.outside_map,
         "flag_alternator_capped": np.asarray(result.extra.get("alternator_capped", np.zeros(len(st), bool)), bool),
     })
+    comps = result.extra.get("components")
+    if comps is not None and comps.infos:
+        from .component_setup import component_frame_columns
+
+        for col, v in component_frame_columns(comps.infos, st).items():
+            df[col] = v
     for name, p in result.aux_powers_w.items():
         col = "p_aux_" + "".join(ch if ch.isalnum() else "_" for ch in name.lower()) + "_kw"
         df[col] = p / 1e3
     return df
+
+
+def _iterate_charge_balance(setup: SimulationSetup, cycle: PreparedCycle, comps, steps):
+    """Charge balance ``iterate``: the mission is simulated again from the SOC it ended with until
+    ``|SOC_end - SOC_start| <= SOC_BALANCE_TOLERANCE`` (at most ``MAX_BALANCE_ITERATIONS`` repeats); returns the
+    last run's steps, its components and the number of repeats."""
+    from .component_setup import MAX_BALANCE_ITERATIONS, SOC_BALANCE_TOLERANCE
+
+    batt = [i for i in comps.infos if i.kind == "electrical-system" and i.has_battery]
+    if not batt or batt[0].charge_balance != "iterate":
+        return steps, comps, 0
+    k = comps.infos.index(batt[0])
+    n = 0
+    while n < MAX_BALANCE_ITERATIONS:
+        info = comps.infos[k]
+        soc_end = float(steps[-1, info.first_col + 5])
+        if abs(soc_end - info.soc_initial) <= SOC_BALANCE_TOLERANCE:
+            break
+        comps = comps.with_initial_soc(soc_end)
+        steps = run_loop(setup, cycle, comps)
+        n += 1
+    return steps, comps, n
+
+
+def component_summary(comps, steps, fuel_gh, k_line, engine_on, iterations) -> tuple[dict, float, float]:
+    """Summary values of the components, the charge-balance fuel correction [g] and the crank-equivalent
+    energy [J] of electrical demand not supplied while the engine was off (charged like the auxiliaries'
+    engine-off energy by the stop/start correction).
+
+    Charge balance (seed §4.3.4.1, footnote 19, "adapted Willans approach"): a mission ending with another
+    battery energy than it started with is corrected by the fuel the engine would have needed to produce the
+    difference, ``dFC = k * dE_mech * s_trac``: ``k`` the slope of the fuel rate over engine power of the fired
+    steps (:func:`engine_line_slope`), ``dE_mech = -dE_stored / eta`` the mechanical energy of the stored
+    energy difference with the mission's mean alternator-and-belt efficiency ``eta = E_alternator / E_crank``,
+    ``s_trac`` the time share of the engine in traction (positive engine power) among the engine-on steps (in
+    motoring no fuel is burnt).  ``fuel-correction`` always applies it; ``iterate`` repeats the mission from its
+    end SOC first (:func:`_iterate_charge_balance`) and corrects only a remainder above the tolerance.
+    """
+    from .component_setup import (SOC_BALANCE_TOLERANCE, column_name, electrical_results)
+
+    out: dict = {}
+    balance_g = 0.0
+    e_off_j = 0.0
+    dt = steps[:, K.C_DT]
+    for k, info in enumerate(comps.infos):
+        if info.kind != "electrical-system":
+            continue
+        r = electrical_results(info, comps.cpar[k], comps.ctab, steps, dt)
+        out.update(r)
+        stem = column_name(info.name)
+        e_crank = r[f"e_{stem}_kwh"]
+        eta = r[f"e_{stem}_alternator_kwh"] / e_crank if e_crank > 0 else float(comps.cpar[k, 11]) * float(
+            comps.cpar[k, 5])
+        unsup_off = steps[:, info.first_col + 6] * dt
+        e_off_j += float(np.sum(unsup_off[~engine_on])) / eta if eta > 0 else 0.0
+        if not info.has_battery:
+            continue
+        on = engine_on
+        p_fc = steps[:, K.C_PFC]
+        s_trac = float(np.sum(dt[on & (p_fc > 0)]) / np.sum(dt[on])) if on.any() else 0.0
+        d_stored_j = r[f"e_{stem}_battery_stored_kwh"] * 3.6e6
+        d_soc = r["delta_soc_percent"] / 100.0
+        apply = info.charge_balance == "fuel-correction" or abs(d_soc) > SOC_BALANCE_TOLERANCE
+        corr = -k_line * s_trac * d_stored_j / eta if (apply and eta > 0) else 0.0
+        balance_g += corr
+        out.update({
+            "charge_balance_method": info.charge_balance,
+            "charge_balance_iterations": int(iterations),
+            "charge_balance_efficiency": eta,
+            "charge_balance_traction_share": s_trac,
+            "fc_charge_balance_correction_g": corr,
+        })
+    return out, balance_g, e_off_j
+
+
+#: Tolerance of the energy closure with components, relative to the positive engine work.
+ENERGY_CLOSURE_TOLERANCE = 0.005
+
+
+def energy_closure_check(comps, steps, energies) -> dict:
+    """Energy closure with the components: engine work = wheel-side terms and losses + auxiliaries +, per
+    component, the energy its chain delivers and loses (electrical system: consumers, alternator and belt
+    losses, battery losses, energy stored in the battery from its SOC path; :func:`pipeline.sim.component_setup.
+    electrical_closure`).  Fails beyond :data:`ENERGY_CLOSURE_TOLERANCE` of the positive engine work, and when
+    the crank power the powertrain evaluation used differs from the components' own outputs."""
+    from .component_setup import electrical_closure
+
+    dt = steps[:, K.C_DT]
+    e_engine = energies["e_fcmap_pos_kwh"] + energies["e_fcmap_neg_kwh"]
+    e_mech = sum(energies[k] for k in BALANCE_TERMS if k != "e_components_kwh")
+    terms: dict = {}
+    e_comp = 0.0
+    e_own = 0.0
+    for k, info in enumerate(comps.infos):
+        if info.kind == "electrical-system":
+            cl = electrical_closure(info, comps.cpar[k], comps.ctab, steps, dt)
+            terms[info.name] = cl
+            e_comp += cl["consumers_kwh"] + cl["curtailed_kwh"] + cl["alternator_and_belt_loss_kwh"] + \
+                cl["battery_loss_kwh"] + cl["battery_stored_kwh"]
+        e_own += float(np.sum(steps[:, info.first_col] * dt)) / 3.6e6
+    residual = e_engine - (e_mech + e_comp)
+    pos = energies["e_fcmap_pos_kwh"]
+    rel = abs(residual) / pos if pos > 0 else np.inf
+    loop_dev = abs(energies.get("e_components_kwh", 0.0) - e_own)
+    return {"engine_work_kwh": e_engine, "wheel_losses_aux_kwh": e_mech, "components_kwh": e_comp,
+            "residual_kwh": residual, "relative_to_positive_engine_work": rel,
+            "tolerance": ENERGY_CLOSURE_TOLERANCE, "loop_vs_component_crank_kwh": loop_dev,
+            "components": terms,
+            "passed": bool(rel <= ENERGY_CLOSURE_TOLERANCE and loop_dev <= 1e-9 * max(1.0, abs(e_own)))}

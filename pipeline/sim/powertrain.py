@@ -59,6 +59,7 @@ class SimulationSetup:
     driver: drv.DriverParams | None = None
     auxiliaries: list = field(default_factory=list)
     info: dict = field(default_factory=dict)
+    components: object = None   # pipeline.sim.component_setup.ComponentSet (None: no components)
 
     @property
     def time_step_s(self) -> float:

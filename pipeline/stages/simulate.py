@@ -112,7 +112,9 @@ def run_simulate(a) -> int:
                         "total_mass_kg": r.summary["total_mass_kg"], "fc_g_per_km": r.summary["fc_g_per_km"],
                         "co2_g_per_km": r.summary["co2_g_per_km"], "correction_factor": r.summary["correction_factor"]},
                 "checks": r.checks}
-        write_artifact(r.modal_frame(), modal_dir / f"{key}.modal.parquet", prov, units=MODAL_UNITS,
+        comps = r.extra.get("components")
+        units = dict(MODAL_UNITS, **{c: u for i in (comps.infos if comps is not None else []) for c, u in i.units.items()})
+        write_artifact(r.modal_frame(), modal_dir / f"{key}.modal.parquet", prov, units=units,
                        extra_metadata=meta)
     summary = summary_frame(results)
     units = {c: ("kWh" if c.startswith("e_") and c.endswith("_kwh") else "%" if c.endswith("_percent") else "")

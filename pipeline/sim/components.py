@@ -1,0 +1,336 @@
+"""Components with state in the step loop: their parameter layout and compiled per-step functions.
+
+A *component* is a powertrain or auxiliary element that reacts to what the vehicle does and may carry state
+from step to step (a battery's state of charge, the thermal lag of an exhaust line).  It is three things:
+
+- its **parameters**: one row of the loop's component parameter array ``cpar`` (``N_CPAR`` floats; columns
+  ``CP_KIND``, ``CP_COL``, ``CP_NOUT`` are common, the rest belong to the kind) plus any tables, stored flat
+  in the one table array ``ctab`` and addressed by offsets in the row (:func:`curve`, :func:`grid`);
+- its **state**: one row of the state array ``cst`` (``N_STATE`` floats), carried from step to step;
+- its **step function** ``step(cp, tab, st, op, bus) -> (p_crank_w, p_bus_w, outs, new_state)``: pure (it
+  writes nothing), compiled with :func:`pipeline.sim.jit.jit`.  ``op`` is the operating point of the step
+  (:data:`OP_FIELDS`), ``bus`` the electrical power fed into the vehicle's electrical bus by the components
+  before it in the list.  It returns the mechanical power drawn at the crankshaft (negative: supplied to it),
+  the electrical power it feeds into the bus (negative: draws from it), its ``N_OUT`` modal outputs (the first
+  ``CP_NOUT`` are written to the modal columns starting at ``CP_COL``) and its new state.
+
+The loop calls every component twice per step with the same operating point, so both calls return the same
+power: inside the powertrain evaluation (:func:`pipeline.sim.kernel.eval_engaged` and the neutral step),
+where their crank power is added to the engine torque like the auxiliaries' (``T_fcmap = T_out + (P_aux +
+P_comp)/omega + I domega/dt``) and so enters the full-load, motoring and brake solves; and once the step is
+accepted (:func:`pipeline.sim.kernel.components_update`), when the new state is kept and the outputs are
+written.  Within a step the state is the one at its start (explicit Euler).
+
+The operating point a step function sees is the engine side of the step: length, mean vehicle speed and
+acceleration, mean engine speed, the drivetrain torque at the crankshaft ``T_out`` (before auxiliaries and
+engine inertia: ``T_out < 0`` means the wheels drive the engine - braking, coasting, motoring), engine on/off
+and whether the drivetrain is engaged.  Fuel flow is computed after the loop (it does not feed back), so a
+component that needs the exhaust state tabulates it over engine speed and torque (the engine torque is
+``T_out + P/omega``; the aggregate is not known inside the evaluation).
+
+Adding a kind: give it a ``KIND_*`` number and its parameter columns (from ``CP_FIRST`` on), write its step
+function here, add a branch to :func:`component_step`, and write the Python side that fills its row, tables
+and initial state and names its modal columns (``pipeline/sim/component_setup.py``).  The loop's signature
+(``pipeline.sim.aot.ENTRY_ARGS``) does not change.
+
+This module imports only ``math`` and :mod:`pipeline.sim.jit` (``setup.py`` compiles it with the loop).
+"""
+from __future__ import annotations
+
+import math
+
+from .jit import jit
+
+# --- common parameter columns ----------------------------------------------------------------------------
+CP_KIND = 0       # component kind (KIND_*)
+CP_COL = 1        # first column of its modal outputs in the step rows
+CP_NOUT = 2       # number of modal outputs written (<= N_OUT)
+CP_FIRST = 3      # first kind-specific column
+N_CPAR = 32       # columns of the parameter array
+N_STATE = 4       # state values per component
+N_OUT = 8         # outputs returned per component
+
+# --- kinds -----------------------------------------------------------------------------------------------
+KIND_NONE = 0
+KIND_ELECTRICAL = 1
+
+# --- operating point handed to every step function -------------------------------------------------------
+OP_FIELDS = ("dt_s", "vehicle_speed_m_per_s", "acceleration_m_per_s2", "engine_speed_rad_per_s",
+             "drivetrain_torque_nm", "engine_on", "engaged")
+OP_DT = 0
+OP_V = 1
+OP_A = 2
+OP_W = 3
+OP_T_OUT = 4
+OP_ENG_ON = 5
+OP_ENGAGED = 6
+
+# --- electrical system: parameter columns ----------------------------------------------------------------
+E_DEMAND = 3      # electrical demand of the consumers and engine systems [W]
+E_PULLEY = 4      # alternator speed / engine speed [-]
+E_BELT = 5        # belt-drive efficiency [-]
+E_MAP = 6         # offset of the alternator loss grid (speed [rpm] x electrical power [W] -> loss [W]), -1 none
+E_MAP_NS = 7
+E_MAP_NP = 8
+E_CAP = 9         # offset of the output capacity curve (alternator speed [rpm] -> W), -1 unlimited
+E_CAP_N = 10
+E_ETA = 11        # alternator efficiency without a map [-]
+E_SMART = 12      # 0 conventional (voltage-regulated), 1 smart strategy
+E_BATT = 13       # 1 with a battery
+E_Q_AH = 14       # battery capacity [A h]
+E_SOC_MIN = 15    # SOC window [-]
+E_SOC_MAX = 16
+E_SOC_REF = 17    # conventional: recharge below this SOC; smart: recharge in traction below it
+E_OCV = 18        # offset of the open-circuit voltage curve (SOC -> V)
+E_OCV_N = 19
+E_RI = 20         # offset of the internal-resistance curve (SOC -> ohm)
+E_RI_N = 21
+E_PCH = 22        # charge power limit at the terminals [W]
+E_PDIS = 23       # discharge power limit at the terminals [W]
+E_TR_LO = 24      # smart, traction: battery share of the demand 0 at this SOC ...
+E_TR_HI = 25      # ... rising linearly to 1 at this SOC
+E_RECH_P = 26     # recharge power (conventional below E_SOC_REF; smart in traction below E_SOC_REF) [W]
+
+#: Modal outputs of the electrical system, in the order of its ``outs``.
+ELECTRICAL_OUTPUTS = ("p_crank_w", "p_alternator_w", "p_battery_w", "i_battery_a", "p_battery_loss_w", "soc",
+                      "p_unsupplied_w", "p_curtailed_w")
+
+RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
+BIG = 1e30
+
+
+@jit
+def curve(tab, o, n, x):
+    """Piecewise-linear curve stored flat at ``tab[o:o+2n]`` (``n`` abscissae, then ``n`` values), clamped."""
+    if n == 1 or x <= tab[o]:
+        return tab[o + n]
+    if x >= tab[o + n - 1]:
+        return tab[o + 2 * n - 1]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if tab[o + mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    x0 = tab[o + lo]
+    x1 = tab[o + hi]
+    return tab[o + n + lo] + (tab[o + n + hi] - tab[o + n + lo]) * (x - x0) / (x1 - x0)
+
+
+@jit
+def _axis(tab, o, n, x):
+    """Cell index and fraction of ``x`` on the increasing axis ``tab[o:o+n]``, clamped at its ends."""
+    if n == 1:
+        return 0, 0.0
+    if x <= tab[o]:
+        return 0, 0.0
+    if x >= tab[o + n - 1]:
+        return n - 2, 1.0
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if tab[o + mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo, (x - tab[o + lo]) / (tab[o + hi] - tab[o + lo])
+
+
+@jit
+def grid(tab, o, nx, ny, x, y):
+    """Bilinear interpolation, clamped at the edges, on a grid stored flat at ``tab[o:]``: ``nx`` x-axis values,
+    ``ny`` y-axis values, then the ``nx * ny`` values row by row (x major)."""
+    i, fx = _axis(tab, o, nx, x)
+    j, fy = _axis(tab, o + nx, ny, y)
+    i1 = i + 1 if nx > 1 else i
+    j1 = j + 1 if ny > 1 else j
+    z = o + nx + ny
+    return ((1.0 - fx) * (1.0 - fy) * tab[z + i * ny + j] + fx * (1.0 - fy) * tab[z + i1 * ny + j]
+            + (1.0 - fx) * fy * tab[z + i * ny + j1] + fx * fy * tab[z + i1 * ny + j1])
+
+
+@jit
+def battery_current(p_term, u0, ri):
+    """Battery current [A] (+ charging) for a terminal power ``p_term`` [W] (+ charging), seed Eq. 12.
+
+    Open-circuit voltage ``U0`` behind the internal resistance ``R``: charging ``P_term = U0 I + R I^2``,
+    discharging ``P_term,out = U0 I - R I^2``, so that the cell power ``U0 I`` is ``P_term -/+ I^2 R``
+    (seed §4.3.4.3, Equation 12).  Discharge beyond the maximum-power point ``U0^2 / (4 R)`` is not asked
+    for by the caller (:func:`battery_limits`).
+    """
+    if p_term == 0.0:
+        return 0.0
+    if ri <= 0.0:
+        return p_term / u0
+    if p_term > 0.0:
+        return (-u0 + math.sqrt(u0 * u0 + 4.0 * ri * p_term)) / (2.0 * ri)
+    disc = u0 * u0 + 4.0 * ri * p_term
+    if disc < 0.0:
+        disc = 0.0
+    return -(u0 - math.sqrt(disc)) / (2.0 * ri)
+
+
+@jit
+def battery_limits(soc, dt, q_as, soc_min, soc_max, u0, ri, p_ch_lim, p_dis_lim):
+    """Largest terminal charge and discharge powers [W] of a step of length ``dt`` that keep the SOC within
+    ``[soc_min, soc_max]`` at its end and respect the power limits (seed Eq. 12 for the terminal power of a
+    current ``I``: ``U0 I + R I^2`` charging, ``U0 I - R I^2`` discharging, the latter at most its maximum
+    ``U0^2 / (4 R)``)."""
+    i_ch = (soc_max - soc) * q_as / dt
+    i_dis = (soc - soc_min) * q_as / dt
+    p_ch = 0.0
+    if i_ch > 0.0:
+        p_ch = u0 * i_ch + ri * i_ch * i_ch
+        if p_ch > p_ch_lim:
+            p_ch = p_ch_lim
+    p_dis = 0.0
+    if i_dis > 0.0:
+        if ri > 0.0 and i_dis > 0.5 * u0 / ri:
+            i_dis = 0.5 * u0 / ri
+        p_dis = u0 * i_dis - ri * i_dis * i_dis
+        if p_dis > p_dis_lim:
+            p_dis = p_dis_lim
+    return p_ch, p_dis
+
+
+@jit
+def electrical_step(cp, tab, st, op, bus):
+    """The vehicle electrical system for one step (seed §4.3.4): consumers, alternator, battery, strategy.
+
+    The consumers' demand (less the power other components feed into the bus) is met by the alternator and
+    the battery.  Alternator: output at most its capacity at the alternator speed (ISO 8854 maximum current
+    x voltage; nothing with the engine off); mechanical input ``P_el + P_loss(n_alt, P_el)`` from the
+    ISO 8854 map (or ``P_el / eta``), divided by the belt efficiency.  Battery: terminal power within its
+    limits and SOC window (:func:`battery_limits`), current and losses by seed Eq. 12
+    (:func:`battery_current`), ``SOC_end = SOC + I dt / Q``.  Strategy (seed §4.3.4.3):
+
+    - conventional (voltage-regulated): the alternator supplies the demand and recharges the battery with up
+      to ``E_RECH_P`` while the SOC is below ``E_SOC_REF``; the battery covers what the alternator cannot;
+    - smart: in overrun (drivetrain engaged, ``T_out < 0``: the wheels drive the engine while braking,
+      coasting or motoring) the alternator runs at its capacity and charges the battery as far as it accepts;
+      in traction the battery supplies a share of the demand rising linearly from 0 at ``E_TR_LO`` to 1 at
+      ``E_TR_HI`` (relieving the engine), and below ``E_SOC_REF`` the alternator recharges with ``E_RECH_P``
+      in addition; with the engine running disengaged (idling, eco-roll, gear shifts: no power from the
+      wheels) the battery supplies the demand as long as the SOC is above ``E_SOC_REF``;
+    - engine off: the battery supplies what it can.
+
+    Demand neither source can meet is reported (``p_unsupplied_w``), never dropped silently; power fed into
+    the bus beyond what the battery accepts is reported as curtailed.  Outputs: :data:`ELECTRICAL_OUTPUTS`.
+    """
+    dt = op[OP_DT]
+    w_e = op[OP_W]
+    soc = st[0]
+    demand = cp[E_DEMAND] - bus
+    running = op[OP_ENG_ON] > 0.5 and w_e > 0.0
+    n_alt = w_e * RAD_S_TO_RPM * cp[E_PULLEY]
+    cap = 0.0
+    if running:
+        cap = BIG if cp[E_CAP] < 0.0 else curve(tab, int(cp[E_CAP]), int(cp[E_CAP_N]), n_alt)
+    has_batt = cp[E_BATT] > 0.5
+    u0 = 1.0
+    ri = 0.0
+    p_ch = 0.0
+    p_dis = 0.0
+    q_as = 1.0
+    if has_batt:
+        u0 = curve(tab, int(cp[E_OCV]), int(cp[E_OCV_N]), soc)
+        ri = curve(tab, int(cp[E_RI]), int(cp[E_RI_N]), soc)
+        q_as = cp[E_Q_AH] * 3600.0
+        p_ch, p_dis = battery_limits(soc, dt, q_as, cp[E_SOC_MIN], cp[E_SOC_MAX], u0, ri, cp[E_PCH], cp[E_PDIS])
+    d_pos = demand if demand > 0.0 else 0.0
+    recharge = cp[E_RECH_P] if cp[E_RECH_P] < p_ch else p_ch
+    if not running:
+        p_alt = 0.0
+    elif cp[E_SMART] > 0.5:
+        if op[OP_ENGAGED] > 0.5 and op[OP_T_OUT] < 0.0:
+            p_alt = cap
+        elif op[OP_ENGAGED] > 0.5:
+            lo = cp[E_TR_LO]
+            hi = cp[E_TR_HI]
+            share = 1.0 if soc >= hi else (0.0 if soc <= lo else (soc - lo) / (hi - lo))
+            from_batt = share * d_pos
+            if from_batt > p_dis:
+                from_batt = p_dis
+            p_alt = demand - from_batt
+            if soc < cp[E_SOC_REF]:
+                p_alt = demand + recharge
+        else:
+            p_alt = demand - (d_pos if d_pos < p_dis else p_dis)
+            if soc < cp[E_SOC_REF]:
+                p_alt = demand
+    else:
+        p_alt = demand + (recharge if soc < cp[E_SOC_REF] else 0.0)
+    if p_alt > cap:
+        p_alt = cap
+    if p_alt < 0.0:
+        p_alt = 0.0
+    net = p_alt - demand
+    curtailed = 0.0
+    if net > p_ch:
+        p_alt = demand + p_ch
+        if p_alt < 0.0:
+            p_alt = 0.0
+        net = p_alt - demand
+        if net > p_ch:
+            curtailed = net - p_ch
+            net = p_ch
+    unsupplied = 0.0
+    if net < -p_dis:
+        unsupplied = -p_dis - net
+        net = -p_dis
+    p_batt = net if has_batt else 0.0
+    i_b = 0.0
+    loss_b = 0.0
+    soc_new = soc
+    if has_batt and p_batt != 0.0:
+        i_b = battery_current(p_batt, u0, ri)
+        loss_b = ri * i_b * i_b
+        soc_new = soc + i_b * dt / q_as
+    p_crank = 0.0
+    if running:
+        if cp[E_MAP] >= 0.0:
+            p_mech = p_alt + grid(tab, int(cp[E_MAP]), int(cp[E_MAP_NS]), int(cp[E_MAP_NP]), n_alt, p_alt)
+        else:
+            p_mech = p_alt / cp[E_ETA]
+        p_crank = p_mech / cp[E_BELT]
+    outs = (p_crank, p_alt, p_batt, i_b, loss_b, soc_new, unsupplied, curtailed)
+    return p_crank, 0.0, outs, (soc_new, st[1], st[2], st[3])
+
+
+@jit
+def component_step(cp, tab, st, op, bus):
+    """Dispatch one component's step function by its kind (``CP_KIND``); an unknown kind does nothing."""
+    kind = int(cp[CP_KIND])
+    if kind == KIND_ELECTRICAL:
+        return electrical_step(cp, tab, st, op, bus)
+    zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return 0.0, 0.0, zero, (st[0], st[1], st[2], st[3])
+
+
+@jit
+def components_power(cpar, ctab, cst, op):
+    """Total crankshaft power [W] of all components at operating point ``op`` (their state unchanged)."""
+    p = 0.0
+    bus = 0.0
+    for i in range(cpar.shape[0]):
+        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], op, bus)
+        p += pc
+        bus += pb
+    return p
+
+
+@jit
+def components_advance(cpar, ctab, cst, op, row):
+    """Accept a step: every component's new state into ``cst`` and its outputs into the step row ``row``."""
+    bus = 0.0
+    for i in range(cpar.shape[0]):
+        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], op, bus)
+        bus += pb
+        c0 = int(cpar[i, CP_COL])
+        for k in range(int(cpar[i, CP_NOUT])):
+            row[c0 + k] = outs[k]
+        for k in range(N_STATE):
+            cst[i, k] = new[k]
