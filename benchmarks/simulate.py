@@ -2,7 +2,9 @@
 
 Times, in-process, one simulation (loop + fuel + summary + checks; the vehicle setup included) of the
 100 km long-haul and regional-delivery missions (VECTO's cycles): the cold first call (JIT compile, or
-loading numba's on-disk cache) and the median of >= 5 warm runs after a warm-up.  Prints one line per case:
+loading numba's on-disk cache) and the median of >= 5 warm runs after a warm-up; then the long-haul mission
+with the alternator auxiliary replaced by a battery and a smart alternator (:data:`SMART_ELECTRICAL`).  Prints
+one line per case:
 
     <case> median_s=<x> cold_s=<y> steps=<n> simulated_s_per_s=<z>
 
@@ -41,13 +43,30 @@ def synthetic_inputs():
     return _si({c: synthetic_cycle(c) for c in CASES})
 
 
-def bench(inputs, runs: int) -> list[str]:
+#: Electrical system of the "with battery + smart alternator" case: the example's alternator demand as a
+#: constant electrical power, a 24 V 100 A h battery, smart strategy (docs/simulation.md, Components).
+SMART_ELECTRICAL = {"type": "electrical-system", "name": "electrical", "constant_power_w": 1200.0,
+                    "alternator": {"strategy": "smart"}, "battery": {"capacity_ah": 100.0}}
+
+
+def with_smart_electrical(inputs):
+    """The inputs with the alternator auxiliary replaced by the smart electrical system with battery."""
+    import copy
+
+    out = copy.copy(inputs)
+    out.vehicle = copy.deepcopy(inputs.vehicle)
+    out.vehicle["auxiliaries"] = [a for a in out.vehicle.get("auxiliaries", []) if a["type"] != "alternator"]
+    out.vehicle["components"] = [dict(SMART_ELECTRICAL)]
+    return out
+
+
+def bench(inputs, runs: int, cases=CASES, label: str = "") -> list[str]:
     from pipeline.sim.core import run_specs, simulate_run
     from pipeline.sim.cycle import prepare_distance_cycle
 
     lines = []
     specs = {s.mission_profile: s for s in reversed(run_specs(inputs.vehicle))}
-    for case in CASES:
+    for case in cases:
         spec = specs.get(case)
         if spec is None:
             lines.append(f"{case} skipped=no mission with this profile")
@@ -63,7 +82,7 @@ def bench(inputs, runs: int) -> list[str]:
             res = simulate_run(inputs, spec, cycle)
             times.append(time.perf_counter() - t0)
         med = statistics.median(times)
-        lines.append(f"{case} median_s={med:.4f} cold_s={cold:.3f} steps={len(res.steps)} "
+        lines.append(f"{case}{label} median_s={med:.4f} cold_s={cold:.3f} steps={len(res.steps)} "
                      f"simulated_s_per_s={res.summary['time_s'] / med:.0f}")
     return lines
 
@@ -81,12 +100,14 @@ def main(argv=None) -> int:
         source = "synthetic (pipeline.sim.synthetic)"
         inputs = synthetic_inputs()
         lines = bench(inputs, a.runs)
+        lines += bench(with_smart_electrical(inputs), a.runs, ("long-haul",), "+battery+smart-alternator")
     else:
         vid = a.vehicle or vehicles[0].stem
         source = f"example data {root}/vehicles/{vid}.yaml"
         with tempfile.TemporaryDirectory() as tmp:
             inputs = build_example_inputs(root, vid, Path(tmp))
             lines = bench(inputs, a.runs)
+            lines += bench(with_smart_electrical(inputs), a.runs, ("long-haul",), "+battery+smart-alternator")
     from pipeline.sim.jit import jit_enabled
 
     print(f"# inputs: {source}; jit={'on' if jit_enabled() else 'off'}", file=sys.stderr)

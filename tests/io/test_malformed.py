@@ -255,7 +255,7 @@ CASES += [
 @dataclass(frozen=True)
 class StageCase:
     name: str
-    stage: str               # fit-fuel-map | whtc-correction | simulate
+    stage: str               # fit-fuel-map | whtc-correction | simulate | simulate-alternator (file = alternator.yaml)
     file: str                # corpus file
     kind: str | None         # ingest kind of the corpus file (None: used as is, e.g. a vehicle yaml)
     expects: tuple[Expect, ...]
@@ -289,6 +289,30 @@ STAGE_CASES = [
                  "max_total_mass_kg (40000 kg)", None, "loadings.full", "8229 + 7500 + 44271 = 60000 kg"),
                E("vehicle_loading_above_max_mass.yaml", "curb_mass_kg + body_trailer_mass_kg + loading <= "
                  "max_total_mass_kg (40000 kg)", None, "loadings.overload", "= 40001 kg"))),
+    # electrical-system component: consumer list, battery (vehicle.yaml), alternator capacity (alternator.yaml)
+    StageCase("consumer_usage_above_one", "simulate", "vehicle_consumer_usage_above_one.yaml", None,
+              (E("vehicle_consumer_usage_above_one.yaml", "components[0].consumers[1].usage <= 1", None,
+                 "components[0].consumers[1].usage", "1.5 (line 105)"),)),
+    StageCase("consumer_missing_power", "simulate", "vehicle_consumer_missing_power.yaml", None,
+              (E("vehicle_consumer_missing_power.yaml", "required key present", None,
+                 "components[0].consumers[0].power_w", "missing in components[0].consumers[0] (line 103)"),)),
+    StageCase("battery_soc_window_inverted", "simulate", "vehicle_battery_soc_window_inverted.yaml", None,
+              (E("vehicle_battery_soc_window_inverted.yaml", "battery SOC window soc_min < soc_max with soc_min <= "
+                 "soc_initial <= soc_max", None, "components[0].battery.soc_initial",
+                 "soc_min 0.9, soc_initial 0.75, soc_max 0.6"),)),
+    StageCase("battery_capacity_zero", "simulate", "vehicle_battery_capacity_zero.yaml", None,
+              (E("vehicle_battery_capacity_zero.yaml", "components[0].battery.capacity_ah > 0", None,
+                 "components[0].battery.capacity_ah", "0 (line 105)"),)),
+    StageCase("alternator_max_current_not_increasing", "simulate-alternator",
+              "alternator_max_current_speeds_not_increasing.yaml", None,
+              (E("alternator_max_current_speeds_not_increasing.yaml", "max_current: alternator speeds strictly "
+                 "increasing, max_current_a > 0", None, "max_current[2]", "speed 2500 rpm after 3000 rpm"),)),
+    StageCase("alternator_max_current_negative", "simulate-alternator", "alternator_max_current_negative.yaml",
+              None,
+              (E("alternator_max_current_negative.yaml", "max_current[1][1] >= 0", None, "max_current[1][1]",
+                 "-90.0"),
+               E("alternator_max_current_negative.yaml", "max_current: alternator speeds strictly increasing, "
+                 "max_current_a > 0", None, "max_current[1]", "current -90 A"))),
 ]
 
 
@@ -316,12 +340,14 @@ def _stage_cmd(case: StageCase, lab: dict, art: Path | None, out: Path) -> list[
                 str(out / "whtc_correction.parquet"), "--by-mission-out", str(out / "by_mission.parquet"),
                 *case.extra]
     cycles = [f"--cycle={k}={v}" for k, v in sorted(lab["cycles"].items())]
-    cmd = ["simulate", "--vehicle", str(CORPUS / case.file), "--fuel-map", str(lab["fuel_map"]), "--full-load",
+    vehicle = lab["vehicle"] if case.stage == "simulate-alternator" else CORPUS / case.file
+    cmd = ["simulate", "--vehicle", str(vehicle), "--fuel-map", str(lab["fuel_map"]), "--full-load",
            str(lab["full_load"]), "--loss-map", str(lab["loss_map"]), "--whtc-by-mission",
            str(lab["whtc_by_mission"]), *cycles, "--summary-out", str(out / "summary.parquet"), "--modal-dir",
            str(out / "modal")]
     if lab.get("alternator_map"):
-        cmd += ["--alternator-map", str(lab["alternator_map"]), "--alternator-yaml", str(lab["alternator_yaml"])]
+        alt_yaml = CORPUS / case.file if case.stage == "simulate-alternator" else lab["alternator_yaml"]
+        cmd += ["--alternator-map", str(lab["alternator_map"]), "--alternator-yaml", str(alt_yaml)]
     return cmd
 
 
