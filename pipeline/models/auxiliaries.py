@@ -198,16 +198,21 @@ def _refine_table(power, speeds, capped, tolerance: float = TABLE_TOLERANCE, max
     the last level's splits are kept from the lowest speed up.
     """
     pts = np.asarray(speeds, float)
+    vals = np.asarray(power(pts), float)        # power and cap flag at every breakpoint, computed once each
+    caps = np.asarray(capped(pts), bool)
     todo = np.ones(max(pts.size - 1, 0), dtype=bool)  # intervals (pts[k], pts[k + 1]) still to check
     while todo.any() and pts.size < max_points:
         k = np.flatnonzero(todo)
-        a, b = pts[k], pts[k + 1]
-        m = 0.5 * (a + b)
-        pa, pb, pm = power(a), power(b), power(m)
-        split = (capped(m) | capped(a) | capped(b)) & (
+        m = 0.5 * (pts[k] + pts[k + 1])
+        pa, pb, pm = vals[k], vals[k + 1], np.asarray(power(m), float)
+        cm = np.asarray(capped(m), bool)
+        split = (cm | caps[k] | caps[k + 1]) & (
             np.abs(pm - 0.5 * (pa + pb)) > tolerance * np.maximum(1.0, np.abs(pm)))
-        k, m = k[split][: max_points - pts.size], m[split][: max_points - pts.size]
+        keep = slice(0, max_points - pts.size)
+        k, m, pm, cm = k[split][keep], m[split][keep], pm[split][keep], cm[split][keep]
         pts = np.insert(pts, k + 1, m)
+        vals = np.insert(vals, k + 1, pm)
+        caps = np.insert(caps, k + 1, cm)
         todo = np.zeros(pts.size - 1, dtype=bool)
         left = k + np.arange(k.size)  # a split interval's halves, indexed after the insertions
         todo[left] = True

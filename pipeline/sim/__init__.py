@@ -5,6 +5,8 @@ Modules
 ``cycle``        distance-based target-speed cycles -> loop arrays (segments, stops, speed drops)
 ``powertrain``   component models -> loop parameters (:class:`~pipeline.sim.powertrain.SimulationSetup`)
 ``kernel``       the time-stepping loop (driver, gear shift, engine, powertrain chain), numba-compilable
+``components``   components with state in the loop (electrical system): layout and compiled step functions
+``component_setup``  components from the vehicle file to the loop's arrays; their summary values and closure
 ``mission``      one run: loop, fuel/CO2 post-processing, modal frame, summary row, energy balance, checks
 ``core``         all missions x loadings of a vehicle (the batch of one ``simulate`` job)
 ``inputs``       reading the vehicle file and the LAB artifacts
@@ -25,7 +27,10 @@ auxiliaries + inertia), ``engine_torque_out_nm``, ``engine_torque_full_nm`` (PT1
 ``p_gbx_inertia_kw``, ``p_fcmap_kw``, ``fuel_map_g_per_h`` (map), ``fuel_g_per_h`` (x WHTC factors),
 ``driver_action`` (stop, accelerate, cruise, decelerate, brake, coast, overspeed, eco-roll, shift, full-load,
 roll), flags ``engine_on``, ``clutch_slip``, ``traction_interruption``, ``flag_full_load``,
-``flag_below_motoring``, ``flag_outside_fuel_map`` and one ``p_aux_<name>_kw`` per auxiliary.
+``flag_below_motoring``, ``flag_outside_fuel_map``, one ``p_aux_<name>_kw`` per auxiliary and the columns of
+the components (electrical system: ``p_<name>_kw`` at the crankshaft, ``p_<name>_alternator_kw``,
+``p_<name>_battery_kw``, ``i_<name>_battery_a``, ``p_<name>_battery_loss_kw``, ``soc_percent``,
+``p_<name>_unsupplied_kw``, ``p_<name>_curtailed_kw``; ``p_aux_kw`` stays the auxiliaries' power).
 
 See ``docs/simulation.md`` for the method.
 """

@@ -99,7 +99,8 @@ P_WMAX_ENG = 39     # highest full-load speed, rad/s
 P_EVENT_ITER = 40   # bisection steps locating a gear-shift decision within a step (0 = off)
 P_LAC_MODEL = 41    # look-ahead coasting: 0 decision factor (current VECTO), 1 fixed deceleration (LAC.Dec)
 P_LAC_DEC = 42      # fixed-deceleration model: target retardation, m/s2 (< 0)
-N_PAR = 43
+P_PIDLE = 43        # stationary full-load power at idle speed, W (set by the loop at its start)
+N_PAR = 44
 
 # --- output columns -------------------------------------------------------------------------------------
 C_T = 0
@@ -362,10 +363,9 @@ def pt1_step_full_load_power(p_st, p_prev, pt1, dt, p_idle):
 
 @jit
 def idle_full_load_power(pt):
-    """Stationary full-load power at idle speed, the floor of the transient full load. [W]"""
-    par = pt[PT_PAR]
-    fl = pt[PT_FL]
-    return interp_tab(par[P_IDLE], fl, 0, 1) * par[P_IDLE]
+    """Stationary full-load power at idle speed, the floor of the transient full load (evaluated once per run
+    by :func:`run_kernel` into ``par[P_PIDLE]``). [W]"""
+    return pt[PT_PAR][P_PIDLE]
 
 
 @jit
@@ -1179,9 +1179,7 @@ def lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road):
                 return k
         elif vk < v1 - 1e-6 and drops[k, 0] > s:
             dk = drops[k, 0] - s
-            sk_seg = seg
-            while sk_seg + 1 < nseg and cyc[sk_seg + 1, 0] <= drops[k, 0]:
-                sk_seg += 1
+            sk_seg = last_row_at(cyc, seg, drops[k, 0])
             h_k = cyc[sk_seg, 4] + (drops[k, 0] - cyc[sk_seg, 0]) * cyc[sk_seg, 2]
             f_dec = (0.5 * par[P_MEFF] * (v1 * v1 - vk * vk) + par[P_MASS] * par[P_G] * (h_now - h_k)) / dk
             vm = 0.5 * (v1 + vk)
@@ -1193,6 +1191,24 @@ def lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road):
                 return k
         k += 1
     return -1
+
+
+@jit
+def last_row_at(cyc, seg, x):
+    """Last cycle row at or before distance ``x`` from row ``seg`` on (``cyc[seg, 0] <= x``; rows strictly
+    increasing in distance): binary search, the cycles have a row per metre."""
+    nseg = cyc.shape[0]
+    if seg + 1 >= nseg or cyc[seg + 1, 0] > x:
+        return seg
+    lo = seg + 1
+    hi = nseg
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if cyc[mid, 0] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo
 
 
 @jit
@@ -1246,6 +1262,7 @@ def run_kernel(pt, sh, road, out):
     s_end = par[P_S_END]
     idle = par[P_IDLE]
     ti_dur = par[P_TI]
+    par[P_PIDLE] = interp_tab(par[P_IDLE], pt[PT_FL], 0, 1) * par[P_IDLE]
 
     t = 0.0
     s = 0.0
