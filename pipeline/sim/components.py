@@ -25,8 +25,11 @@ The operating point a step function sees is the engine side of the step: length,
 acceleration, mean engine speed, the drivetrain torque at the crankshaft ``T_out`` (before auxiliaries and
 engine inertia: ``T_out < 0`` means the wheels drive the engine - braking, coasting, motoring), engine on/off
 and whether the drivetrain is engaged.  Fuel flow is computed after the loop (it does not feed back), so a
-component that needs the exhaust state tabulates it over engine speed and torque (the engine torque is
-``T_out + P/omega``; the aggregate is not known inside the evaluation).
+component that needs the exhaust state tabulates it over engine speed and torque.  The engine torque itself
+(``OP_T_ENG``, which includes the components' own power) is only known once the step is accepted: the update
+call passes it, the powertrain evaluation passes NaN.  A component may use it for its new state (e.g. the
+exhaust line's thermal lag, whose lagged enthalpy then sets the power of the next step), never for its power,
+so that both calls return the same power (the energy-closure check compares them).
 
 Adding a kind: give it a ``KIND_*`` number and its parameter columns (from ``CP_FIRST`` on), write its step
 function here, add a branch to :func:`component_step`, and write the Python side that fills its row, tables
@@ -56,7 +59,7 @@ KIND_ELECTRICAL = 1
 
 # --- operating point handed to every step function -------------------------------------------------------
 OP_FIELDS = ("dt_s", "vehicle_speed_m_per_s", "acceleration_m_per_s2", "engine_speed_rad_per_s",
-             "drivetrain_torque_nm", "engine_on", "engaged")
+             "drivetrain_torque_nm", "engine_on", "engaged", "engine_torque_nm")
 OP_DT = 0
 OP_V = 1
 OP_A = 2
@@ -64,6 +67,7 @@ OP_W = 3
 OP_T_OUT = 4
 OP_ENG_ON = 5
 OP_ENGAGED = 6
+OP_T_ENG = 7      # engine torque for the fuel map of the accepted step; NaN inside the powertrain evaluation
 
 # --- electrical system: parameter columns ----------------------------------------------------------------
 E_DEMAND = 3      # electrical demand of the consumers and engine systems [W]

@@ -439,7 +439,7 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     p_comp = 0.0
     p_aux_all = p_aux
     if pt[PT_CPAR].shape[0] > 0:
-        op = (dt, vavg, (v2 - v1) / dt, w_e, t_gin, 1.0, 1.0)
+        op = (dt, vavg, (v2 - v1) / dt, w_e, t_gin, 1.0, 1.0, math.nan)
         p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], op)
         p_aux_all = p_aux + p_comp
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
@@ -706,13 +706,14 @@ def _record_engaged(out, n, kin, res, f_brake, action, slip):
 @jit
 def components_update(pt, out, n):
     """After step row ``n`` is written: the components' new state and modal outputs, at the operating point of
-    the row (the one their power was evaluated at in the powertrain evaluation of the step)."""
+    the row (the one their power was evaluated at in the powertrain evaluation of the step), plus the step's
+    engine torque for the fuel map (``OP_T_ENG``, for state updates only)."""
     cpar = pt[PT_CPAR]
     if cpar.shape[0] == 0:
         return
     row = out[n]
     op = (row[C_DT], 0.5 * (row[C_V1] + row[C_V2]), row[C_A], 0.5 * (row[C_WE1] + row[C_WE2]), row[C_TOUT],
-          row[C_ENG_ON], 1.0 if row[C_GEAR] > 0.5 else 0.0)
+          row[C_ENG_ON], 1.0 if row[C_GEAR] > 0.5 else 0.0, row[C_TFC])
     components_advance(cpar, pt[PT_CTAB], pt[PT_CST], op, row)
 
 
@@ -735,7 +736,7 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
     p_comp = 0.0
     p_aux_all = p_aux
     if pt[PT_CPAR].shape[0] > 0:
-        op = (dt, 0.5 * (v1 + v2), (v2 - v1) / dt, w_e, 0.0, 1.0, 0.0)
+        op = (dt, 0.5 * (v1 + v2), (v2 - v1) / dt, w_e, 0.0, 1.0, 0.0, math.nan)
         p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], op)
         p_aux_all = p_aux + p_comp
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt

@@ -73,7 +73,7 @@ def test_alternator_crank_power_equals_the_auxiliary_model(example_inputs):
                               inp.alternator["belt_efficiency"])
     for rpm in (500.0, 600.0, 733.3, 1000.0, 1234.5, 1800.0, 2500.0):
         w = rpm * 2 * math.pi / 60
-        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0)
+        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0, math.nan)
         pc, pb, outs, st = CM.electrical_step(comps.cpar[0], comps.ctab, comps.cst[0], op, 0.0)
         assert pc == pytest.approx(float(aux._crank_power(rpm)), rel=1e-12)
         # a demand above the capacity is reported, not dropped
