@@ -158,7 +158,9 @@ def write_simulation(results: list, inputs, roles: dict, whtc_factor: str, whtc_
                         "total_mass_kg": r.summary["total_mass_kg"], "fc_g_per_km": r.summary["fc_g_per_km"],
                         "co2_g_per_km": r.summary["co2_g_per_km"], "correction_factor": r.summary["correction_factor"]},
                 "checks": r.checks}
-        write_artifact(r.modal_frame(), Path(modal_dir) / f"{key}.modal.parquet", prov, units=MODAL_UNITS,
+        comps = r.extra.get("components")
+        units = dict(MODAL_UNITS, **{c: u for i in (comps.infos if comps is not None else []) for c, u in i.units.items()})
+        write_artifact(r.modal_frame(), Path(modal_dir) / f"{key}.modal.parquet", prov, units=units,
                        extra_metadata=meta)
     summary = summary_frame(results)
     polygons = polygons_frame(results[0].setup.polygons).to_dict(orient="list") if results else {}
