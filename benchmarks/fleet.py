@@ -6,7 +6,7 @@ the whole workflow on it from a clean results folder (lab stage, kernel compilat
 simulation batches, the fleet dataset and report) with ``snakemake --cores C``, then runs it again, which must
 find nothing to do.  Prints one line per size:
 
-    vehicles=<N> runs=<N*6> jobs=<n> simulate_jobs=<n> wall_s=<x> per_vehicle_s=<x> noop_s=<x>
+    vehicles=<N> runs=<N*6> jobs=<n> simulate_jobs=<n> wall_s=<x> per_vehicle_s=<x> noop_s=<x> noop_cpu_s=<x>
     peak_rss_mb=<x> cpu_s=<x> load=<1-min load average before>/<after>
 
 ``peak_rss_mb`` is the largest resident set of any one process of the run (Snakemake or a job;
@@ -85,7 +85,7 @@ def bench_size(n: int, work: Path, cores: int, batch_size: int | None) -> dict:
     jobs = job_counts(full["log"])
     return {"vehicles": n, "runs": n * RUNS_PER_VEHICLE, "jobs": jobs.get("total", 0),
             "simulate_jobs": jobs.get("simulate_batch", 0), "wall_s": full["wall_s"],
-            "per_vehicle_s": full["wall_s"] / n, "noop_s": noop["wall_s"],
+            "per_vehicle_s": full["wall_s"] / n, "noop_s": noop["wall_s"], "noop_cpu_s": noop["cpu_s"],
             "peak_rss_mb": max(full["peak_rss_mb"], noop["peak_rss_mb"]), "cpu_s": full["cpu_s"],
             "load": f"{load0:.1f}/{load1:.1f}"}
 
@@ -115,7 +115,9 @@ def main(argv: list[str] | None = None) -> int:
             shutil.rmtree(base, ignore_errors=True)
     for r0, r1 in zip(rows, rows[1:]):
         slope = (r1["wall_s"] - r0["wall_s"]) / (r1["vehicles"] - r0["vehicles"])
-        print(f"growth {r0['vehicles']}->{r1['vehicles']} vehicles: {slope:.3f} s wall per added vehicle")
+        cpu = (r1["cpu_s"] - r0["cpu_s"]) / (r1["vehicles"] - r0["vehicles"])
+        print(f"growth {r0['vehicles']}->{r1['vehicles']} vehicles: {slope:.3f} s wall, {cpu:.3f} s CPU per added "
+              "vehicle")
     return 0
 
 

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -43,6 +44,9 @@ from .workflow import is_id
 FLEETS_DIR = "fleets"
 #: Vehicles simulated by one job unless the config's ``batch_size`` says otherwise. [vehicle]
 DEFAULT_BATCH_SIZE = 25
+#: Largest fleet expanded (base vehicles x combinations of the options, before ``sample``): a file cannot make
+#: the workflow build billions of vehicles. [vehicle]
+MAX_FLEET_VEHICLES = 200_000
 
 
 @dataclass
@@ -168,6 +172,13 @@ def load_fleet(path: str | Path, inputs: str | Path) -> Fleet:
     if problems:
         raise InputError(problems)
 
+    size = len(bases) * math.prod(len(opt["choices"]) for opt in options.values())
+    if size > MAX_FLEET_VEHICLES:
+        raise InputError(Violation(file=src, column="options",
+                                   rule=f"a fleet of at most {MAX_FLEET_VEHICLES} vehicles (base vehicles x "
+                                        "combinations of the options, before sample)",
+                                   value=f"{len(bases)} x " + " x ".join(str(len(o["choices"])) for o in options.values())
+                                         + f" = {size}"))
     base_data = {}
     for b, file in bases.items():
         try:

@@ -1,4 +1,5 @@
 # Helpers of the workflow: input discovery, wildcard constraints, module-source inputs.
+import functools
 import importlib.util
 import json
 import os
@@ -112,6 +113,7 @@ def _module_source(name):
     return None
 
 
+@functools.cache  # every rule's module list walks the same modules: parse each once
 def _module_origin(name):
     """Source file of a module: in the project's tree, else wherever it is installed (None if not found)."""
     source = _module_source(name)
@@ -121,6 +123,7 @@ def _module_origin(name):
     return spec.origin if spec is not None else None
 
 
+@functools.cache
 def _module_imports(name, origin):
     """pipeline.* modules imported at module level by a module (parsed, not imported)."""
     import ast
@@ -148,7 +151,7 @@ def _module_imports(name, origin):
                         for a in node.names
                         if _module_origin(f"{mod}.{a.name}") is not None
                     )
-    return found
+    return frozenset(found)
 
 
 def _workdir_relative(path):

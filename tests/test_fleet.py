@@ -110,6 +110,15 @@ def test_sample_keeps_the_smallest_hashes(tmp_path):
         load_fleet(path, inputs)
 
 
+def test_a_fleet_too_large_to_expand_is_refused(tmp_path):
+    from pipeline.fleet import MAX_FLEET_VEHICLES
+
+    opts = {f"o{i}": {"choices": {f"c{j}": {} for j in range(10)}} for i in range(7)}  # 10^7 combinations
+    inputs, path = _study(tmp_path, {"base": "tractor-4x2", "options": opts, "sample": {"size": 10}})
+    with pytest.raises(InputError, match=f"at most {MAX_FLEET_VEHICLES} vehicles"):
+        load_fleet(path, inputs)
+
+
 def test_vehicles_folder_members(tmp_path):
     inputs, path = _study(tmp_path, {"vehicles_folder": "fleets/range",
                                      "options": {"aero": {"choices": {"std": {}, "kit": {"cda_m2": 5.0}}}}})

@@ -103,6 +103,8 @@ def test_profile_names_only_existing_rules():
     rules = set(proc.stdout.split())
     named = set(profile["set-resources"]) | set(profile["groups"])
     assert named <= rules, sorted(named - rules)
+    # the simulation batches, the heaviest jobs, have resources of their own
+    assert "simulate_batch" in profile["set-resources"] and "simulate_batch" in rules
     assert profile["executor"] == "slurm"
     assert set(profile["groups"].values()) <= set(profile["group-components"])
 

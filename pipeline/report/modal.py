@@ -1,6 +1,6 @@
 """Reading the modal (per-step) simulation results for the audit report.
 
-The modal artifact ``simulation/<vehicle>/<mission>.<loading>.modal.parquet`` has one row per simulation
+The modal artifact ``simulation/<batch>/<vehicle>/<mission>.<loading>.modal.parquet`` has one row per simulation
 step.  The report needs a handful of its columns; :data:`MODAL_COLUMNS` lists, for each
 quantity, the canonical column name first and accepted alternatives after it.  Quantities that are
 absent are shown as "not recorded" rather than failing the report, except distance and time, without

@@ -813,7 +813,7 @@ def main(argv: list[str]) -> int:
     p.add_argument("--vehicle", required=True, metavar="PATH",
                    help="vehicle YAML, inputs/vehicles/<id>.yaml or results/variants/<id>.yaml (required)")
     p.add_argument("--summary", required=True, metavar="PATH",
-                   help="simulation summary, results/simulation/<vehicle>/summary.parquet (required)")
+                   help="simulation summary, results/simulation/<batch>/<vehicle>/summary.parquet (required)")
     p.add_argument("--whtc-by-mission", required=True, metavar="PATH",
                    help="mission WHTC factors, results/engines/<id>/whtc_by_mission.parquet (required)")
     p.add_argument("--whtc-correction", metavar="PATH",

@@ -291,6 +291,9 @@ def _distribution_svg(fig_id: str, values: np.ndarray, unit: str) -> str:
         ax.axvline(float(np.median(v)), color=COLOURS[1], lw=1.0, label=f"median {np.median(v):.1f} {unit}")
         ax.set_xlabel(f"weighted CO₂ [{unit}]")
         ax.set_ylabel("vehicles")
+        from matplotlib.ticker import MaxNLocator
+
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         ax.legend(loc="upper right")
     return _render(build, fig_id, 7.5, 3.0)
 

@@ -871,7 +871,7 @@ def main(argv: list[str]) -> int:
                    help="vehicle YAML (inputs/vehicles/<id>.yaml, or results/variants/<id>.yaml of a variant; "
                         "required)")
     p.add_argument("--summary", required=True, metavar="PATH",
-                   help="simulation summary (results/simulation/<vehicle>/summary.parquet; required)")
+                   help="simulation summary (results/simulation/<batch>/<vehicle>/summary.parquet; required)")
     p.add_argument("--modal", action="append", default=[], metavar="PATH",
                    help="modal result <mission>.<loading>.modal.parquet of a run, for its traces and "
                         "operating points (repeatable; default: none, traces not shown)")
