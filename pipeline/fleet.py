@@ -240,7 +240,7 @@ def member_data(fleet: Fleet, member: Member) -> dict:
 
 def member_vehicle(fleet: Fleet, member: Member) -> dict:
     """The member's vehicle, validated against the vehicle schema and completed with its defaults."""
-    from .io.readers import read_vehicle_data
+    from .io.yamlschema import read_vehicle_data
 
     source = f"{fleet.path} (vehicle {member.id}: {member.base}" + "".join(
         f", {o}={c}" for o, c in member.choices.items()) + ")"
@@ -288,6 +288,12 @@ def simulation_inputs(spec: Mapping[str, Any], results: str, inputs: str) -> dic
         drive = Path(inputs) / "alternators" / alt / "alternator.yaml"
         if drive.exists():
             files["alternator_yaml"] = str(drive)
+    if spec.get("mode") == "declaration":  # the method fixes the cycles (rules/declaration.smk ingests them)
+        from .declaration.expand import expand_declaration
+
+        for c in sorted(expand_declaration(dict(spec), "vehicle").cycle_files):
+            files[f"cycle_{c}"] = f"{results}/declaration/cycles/{c}.parquet"
+        return files
     for c in sorted({m.get("cycle") for m in spec.get("missions", []) if isinstance(m, Mapping)}):
         files[f"cycle_{c}"] = f"{results}/cycles/{c}.parquet"
     return files

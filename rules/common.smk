@@ -1,4 +1,9 @@
 # Helpers of the workflow: input discovery, wildcard constraints, module-source inputs.
+#
+# The Snakefile is parsed once per Snakemake process, and the DAG asks the same questions many times (the
+# vehicle of every rule's input function, the imports of every package module): parse results are cached
+# for the life of this parse (functools.cache), and a new parse starts with empty caches.
+import copy
 import functools
 import importlib.util
 import json
@@ -10,7 +15,7 @@ from pathlib import Path
 from pipeline import fleet as fleets
 from pipeline import workflow as study
 from pipeline.errors import InputError
-from pipeline.io.readers import read_whr_yaml
+from pipeline.io.yamlschema import read_whr_yaml
 from pipeline.io.yamlio import load_yaml_data
 
 from pipeline.inputs_folder import inputs_folder_problem
@@ -113,7 +118,7 @@ def _module_source(name):
     return None
 
 
-@functools.cache  # every rule's module list walks the same modules: parse each once
+@functools.cache
 def _module_origin(name):
     """Source file of a module: in the project's tree, else wherever it is installed (None if not found)."""
     source = _module_source(name)
@@ -170,6 +175,12 @@ def module_files(*modules):
     own source tree beside the Snakefile, listed relative to the working directory
     (``pipeline/models/fuel_map.py``, ``schemas/tables.py``), so a moved or copied project does not rerun.
     """
+    return list(_module_files(modules))
+
+
+@functools.cache
+def _module_files(modules):
+    """module_files of a tuple of module names (cached: rules share their module lists)."""
     todo, seen, out = list(modules), set(), set()
     while todo:
         name = todo.pop()
@@ -183,7 +194,7 @@ def module_files(*modules):
             )
         out.add(origin)
         todo.extend(_module_imports(name, origin) - seen)
-    return sorted(_workdir_relative(p) for p in out)
+    return tuple(sorted(_workdir_relative(p) for p in out))
 
 
 # modules the simulation depends on (pipeline.sim.core.CODE_MODULES, read without importing numba)
@@ -205,6 +216,7 @@ SIM_CODE_MODULES = [
     "pipeline.models.full_load",
     "pipeline.models.gearbox_loss",
     "pipeline.models.alternator",
+    "pipeline.declaration.expand",
 ]
 
 ENGINES = _ids("engines", "engine.yaml")
@@ -247,6 +259,11 @@ def loss_test_sources(wildcards):
 
 def _whr_spec(whr):
     """whr.yaml of a WHR unit, schema-validated (keys of the file only), or {} when there is none."""
+    return copy.deepcopy(_whr_spec_cached(whr))
+
+
+@functools.cache
+def _whr_spec_cached(whr):
     spec = Path(INPUTS) / "whr" / whr / "whr.yaml"
     if not spec.exists():
         return {}
@@ -286,6 +303,12 @@ def whr_sink_temperature(wildcards):
 
 
 def _load_yaml(path):
+    """A YAML file's data (a fresh copy: callers may change it; the file is parsed once per parse)."""
+    return copy.deepcopy(_load_yaml_cached(path))
+
+
+@functools.cache
+def _load_yaml_cached(path):
     try:
         return load_yaml_data(path) or {}
     except InputError as err:
@@ -328,7 +351,10 @@ def vehicle_spec(vehicle):
 
 
 def vehicle_runs(vehicle):
-    """(mission, loading) pairs simulated for a vehicle."""
+    """(mission, loading) pairs simulated for a vehicle (declaration mode: those the method fixes)."""
+    plan = declaration_plan(vehicle)
+    if plan is not None:
+        return plan.run_keys()
     spec = vehicle_spec(vehicle)
     return [
         (m["name"], l) for m in spec.get("missions", []) for l in m.get("loadings", [])
@@ -433,6 +459,13 @@ def batch_inputs(wildcards):
         ids = VEHICLE_BATCHES[b]
         specs = [vehicle_spec(v) for v in ids]
         files = {"vehicles": [vehicle_yaml(v) for v in ids]}
+        # declaration-mode vehicles: their mission cycles and the regulation tables the expansion read
+        decl = set()
+        for v in ids:
+            for val in declaration_simulate_inputs(v).values():
+                decl.update([val] if isinstance(val, str) else val)
+        if decl:
+            files["declaration"] = sorted(decl)
     else:
         fid, ids = FLEET_BATCHES[b]
         specs = [MEMBER_SPECS[fid][i] for i in ids]
@@ -616,3 +649,64 @@ def compare_declarations():
     """Declaration of every vehicle of the comparison (baselines and variants), by name."""
     names = sorted({s["base"] for s in VARIANTS.values()} | set(VARIANTS))
     return {n: f"{RESULTS}/declarations/{n}.json" for n in names}
+
+
+# ----------------------------------------------------------------------------------------------
+# Declaration-mode vehicles (mode: declaration): the method fixes missions, cycles, loadings and auxiliary
+# powers (pipeline.declaration.expand); the job graph takes them from the expansion, the mission cycles
+# from the package data (rules/declaration.smk ingests them).
+
+_DECLARATION_PLANS = {}
+
+
+def declaration_plan(vehicle):
+    """The declaration plan of a declaration-mode vehicle (None for an engineering vehicle).
+
+    Bad declared data (no group, technology not in its table, payload above the permissible masses ...)
+    stops the workflow before any job, with the message naming the vehicle file, field and rule.
+    """
+    if vehicle in _DECLARATION_PLANS:
+        return _DECLARATION_PLANS[vehicle]
+    from pipeline.io.yamlschema import is_declaration_vehicle, read_vehicle_yaml
+    from pipeline.declaration.expand import expand_declaration
+
+    spec = vehicle_spec(vehicle)
+    plan = None
+    if is_declaration_vehicle(spec):
+        path = vehicle_yaml(vehicle)
+        try:
+            data = spec if vehicle in VARIANTS else read_vehicle_yaml(path)
+            plan = expand_declaration(data, path)
+        except InputError as err:
+            raise _workflow_error(err)
+    _DECLARATION_PLANS[vehicle] = plan
+    return plan
+
+
+def _package_file(path):
+    """A package data file as an input of a job, the same file in the project's own tree beside the Snakefile,
+    relative to the working directory (as module_files lists the code)."""
+    import pipeline
+
+    rel = Path(path).resolve().relative_to(Path(pipeline.__file__).resolve().parent)
+    return _workdir_relative(str(Path(workflow.basedir, PACKAGE_DIRS["pipeline"], rel)))
+
+
+def declaration_cycles():
+    """Mission cycles of every declaration-mode vehicle: {cycle id: package file}."""
+    out = {}
+    for v in VEHICLES:
+        plan = declaration_plan(v)
+        if plan is not None:
+            out.update({c: _package_file(p) for c, p in plan.cycle_files.items()})
+    return out
+
+
+def declaration_simulate_inputs(vehicle):
+    """Simulation inputs of a declaration-mode vehicle: its mission cycles and the tables the expansion read."""
+    plan = declaration_plan(vehicle)
+    if plan is None:
+        return {}
+    files = {f"cycle_{c}": f"{RESULTS}/declaration/cycles/{c}.parquet" for c in sorted(plan.cycle_files)}
+    files["declaration_tables"] = sorted(_package_file(p) for p in plan.table_paths().values())
+    return files
