@@ -217,6 +217,11 @@ SIM_CODE_MODULES = [
     "pipeline.models.gearbox_loss",
     "pipeline.models.alternator",
     "pipeline.declaration.expand",
+    "pipeline.declaration.groups",
+    "pipeline.declaration.loadings",
+    "pipeline.declaration.auxiliaries",
+    "pipeline.declaration.tables",
+    "pipeline.sim.aot",
 ]
 
 ENGINES = _ids("engines", "engine.yaml")
@@ -516,8 +521,9 @@ def component_artifacts(vehicle):
         out.append(f"{RESULTS}/engines/{eng}/whtc_correction.parquet")
     if spec.get("alternator"):
         out.append(f"{RESULTS}/alternators/{spec['alternator']}/alternator_map.parquet")
-    if spec.get("whr"):
-        out.append(f"{RESULTS}/whr/{spec['whr']}/whr_map.parquet")
+    whr = study.whr_unit_id(spec.get("whr"))
+    if whr:
+        out.append(f"{RESULTS}/whr/{whr}/whr_map.parquet")
     return out
 
 
@@ -707,6 +713,11 @@ def declaration_simulate_inputs(vehicle):
     plan = declaration_plan(vehicle)
     if plan is None:
         return {}
-    files = {f"cycle_{c}": f"{RESULTS}/declaration/cycles/{c}.parquet" for c in sorted(plan.cycle_files)}
-    files["declaration_tables"] = sorted(_package_file(p) for p in plan.table_paths().values())
+    files = {
+        f"cycle_{c}": f"{RESULTS}/declaration/cycles/{c}.parquet"
+        for c in sorted(plan.cycle_files)
+    }
+    files["declaration_tables"] = sorted(
+        _package_file(p) for p in plan.table_paths().values()
+    )
     return files

@@ -650,6 +650,16 @@ def artifact_kind(path: str | Path) -> str:
     return name[: -len(".parquet")] if name.endswith(".parquet") else name
 
 
+
+def _whr_record(value):
+    """The vehicle's WHR unit for the record: its id and, for a declared installation, the declared keys."""
+    if not value:
+        return None
+    if isinstance(value, str):
+        return {"id": value}
+    return {"id": value.get("unit"), **{k: v for k, v in value.items() if k != "unit"}}
+
+
 def component_record(vehicle: Mapping, artifacts: Mapping[str, tuple[str, dict]]) -> dict:
     """Component identifiers of the vehicle, with declared data from the artifacts' metadata."""
     engine = {"id": vehicle.get("engine")}
@@ -677,7 +687,7 @@ def component_record(vehicle: Mapping, artifacts: Mapping[str, tuple[str, dict]]
         "engine": engine,
         "gearbox": gearbox,
         "alternator": {"id": vehicle["alternator"]} if vehicle.get("alternator") else None,
-        "whr": {"id": vehicle["whr"]} if vehicle.get("whr") else None,
+        "whr": _whr_record(vehicle.get("whr")),
         "axles": axles,
         "auxiliaries": [dict(a) for a in vehicle.get("auxiliaries", [])],
         "retarder": dict(vehicle["retarder"]) if vehicle.get("retarder") else None,
@@ -892,7 +902,9 @@ def build_declaration(
             "dynamic_wheel_radius_m": float(vehicle["dynamic_wheel_radius_m"]),
             "loadings_kg": {f"{r.mission}/{r.loading_name}": r.loading.payload_kg for r in plan.runs},
         }
-        component_vehicle = dict(plan.engineering_vehicle(), auxiliaries=[])
+        # the vehicle's own axles (load shares of the first mission; every run's in declaration_mode.runs)
+        first = plan.engineering_vehicle()
+        component_vehicle = dict(first, auxiliaries=[], axles=first["axles"][:len(plan.declared["axles"])])
     else:
         vehicle_record = {
             "id": vehicle_id,
