@@ -90,12 +90,15 @@ def bench(inputs, runs: int, cases=CASES, label: str = "") -> list[str]:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--inputs", default="inputs", help="example inputs folder (default: inputs)")
-    p.add_argument("--vehicle", default=None, help="vehicle id (default: the first in inputs/vehicles)")
+    p.add_argument("--vehicle", default=None,
+                   help="vehicle id (default: the first engineering-mode vehicle in inputs/vehicles)")
     p.add_argument("--synthetic", action="store_true", help="use the synthetic powertrain and cycles")
     p.add_argument("--runs", type=int, default=7)
     a = p.parse_args(argv)
     root = Path(a.inputs)
     vehicles = sorted((root / "vehicles").glob("*.yaml")) if (root / "vehicles").is_dir() else []
+    # the declaration-mode vehicle's runs come from the method; the benchmark times the engineering tractor
+    vehicles = [v for v in vehicles if "\nmode: declaration" not in "\n" + v.read_text()] or vehicles
     if a.synthetic or not vehicles:
         source = "synthetic (pipeline.sim.synthetic)"
         inputs = synthetic_inputs()
