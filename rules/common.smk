@@ -191,6 +191,8 @@ SIM_CODE_MODULES = [
     "pipeline.sim.cycle",
     "pipeline.sim.inputs",
     "pipeline.sim.jit",
+    "pipeline.sim.components",
+    "pipeline.sim.component_setup",
     "pipeline.models.vehicle",
     "pipeline.models.driver",
     "pipeline.models.shift",

@@ -641,8 +641,8 @@ def braking_limit(s, v1, dt, a_max, drops, dptr, brk):
 def _write(out, n, kin, eng, pw, flags):
     """Write step row ``n``: ``kin = (t, dt, s1, s2, v1, v2, v_target, gradient, gear)``, ``eng = (w_e1, w_e2,
     T_fcmap, T_full, T_drag, T_out)``, ``pw = (P_wheel, P_air, P_roll, P_grad, P_inertia, P_brake, P_gbx,
-    P_axle, P_ret, P_clutch, P_aux, P_eng_inertia, P_gbx_inertia, P_components)``, ``flags = (action, engine_on, P_aux_off,
-    clutch_slip, traction_interruption, w_g2)``."""
+    P_axle, P_ret, P_clutch, P_aux, P_eng_inertia, P_gbx_inertia, P_components)``, ``flags = (action,
+    engine_on, P_aux_off, clutch_slip, traction_interruption, w_g2)``."""
     t, dt, s1, s2, v1, v2, vt, grad, gear = kin
     we1, we2, tfc, tfull, tdrag, tout = eng
     pwheel, pair, proll, pgrad, pinv, pbrake, pgbx, paxle, pret, pclutch, paux, pine, ping, pcomp = pw
