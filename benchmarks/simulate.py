@@ -1,4 +1,4 @@
-"""Benchmark of the mission simulation (issue #3 §5).
+"""Benchmark of the mission simulation.
 
 Times, in-process, one simulation (loop + fuel + summary + checks; the vehicle setup included) of the
 100 km long-haul and regional-delivery missions (VECTO's cycles): the cold first call (JIT compile, or

@@ -18,7 +18,7 @@ from .errors import InputError, OutputError
 
 #: subcommand -> (module, one-line help).  Modules define ``main(argv: list[str]) -> int``.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
-    # lab stage (issue 2)
+    # lab stage
     "ingest": ("pipeline.stages.ingest", "validate one raw input file and store it as a Parquet artifact"),
     "fit-fuel-map": ("pipeline.stages.lab", "fuel-map model: Delaunay interpolant, coverage check, dense grid"),
     "whtc-correction": ("pipeline.stages.lab", "WHTC correction factors per sub-cycle and per mission"),
@@ -27,14 +27,14 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "fit-alternator-map": ("pipeline.stages.lab", "alternator map from ISO 8854 points"),
     "fit-whr-map": ("pipeline.stages.lab", "WHR electrical power map and exhaust enthalpy (seed Eq. 1)"),
     "fit-loss-map": ("pipeline.stages.lab", "complete gearbox/axle loss maps per gear"),
-    # simulation stage (issue 3)
+    # simulation stage
     "simulate": ("pipeline.stages.simulate", "simulate a vehicle over its missions and loadings"),
     "simulate-batch": ("pipeline.stages.batch", "simulate a batch of vehicles (files or fleet members) in one process"),
     "engine-only": ("pipeline.stages.simulate", "fuel for an engine speed/torque trace (engine-only mode)"),
     "compile-kernel": ("pipeline.stages.simulate", "compile the simulation loop once into numba's on-disk cache"),
     "import-vecto": ("pipeline.vecto_import", "convert a VECTO engineering or declaration job into an inputs/ folder"),
     "derive-variant": ("pipeline.stages.variants", "write a technology variant of a vehicle (config overrides)"),
-    # declaration and reports (issue 4)
+    # declaration and reports
     "declaration-weights": ("pipeline.stages.weights", "write a vehicle's configured declaration weights"),
     "declare": ("pipeline.stages.declare", "declaration record (JSON) of a vehicle"),
     "report": ("pipeline.stages.report", "self-contained HTML audit report of a vehicle"),

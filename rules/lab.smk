@@ -1,4 +1,4 @@
-# Lab stage (issue 2): raw component measurements -> validated, fitted Parquet artifacts.
+# Lab stage: raw component measurements -> validated, fitted Parquet artifacts.
 
 INGEST_CODE = module_files(
     "pipeline.stages.ingest",

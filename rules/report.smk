@@ -1,4 +1,4 @@
-# Declaration and report stage (issue 4).
+# Declaration and report stage.
 
 REPORT_CODE = module_files("pipeline.stages.report")
 
