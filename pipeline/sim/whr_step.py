@@ -46,6 +46,7 @@ from __future__ import annotations
 import math
 
 from .jit import jit
+from .kernel import _bracket
 
 # --- members of the ``whr`` tuple ---------------------------------------------------------------------------
 W_PAR = 0
@@ -86,21 +87,9 @@ R_GAS = 8.314462618
 
 @jit
 def _cell(axis, x):
-    """``(i, f)``: lower node index and fraction of ``x`` in ``axis`` (strictly increasing), clamped to [0, 1]."""
-    n = axis.shape[0]
-    if n < 2 or x <= axis[0]:
-        return 0, 0.0
-    if x >= axis[n - 1]:
-        return n - 2, 1.0
-    lo = 0
-    hi = n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if axis[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    return lo, (x - axis[lo]) / (axis[lo + 1] - axis[lo])
+    """``(i, f)``: lower node index and fraction of ``x`` in ``axis`` (strictly increasing), clamped to [0, 1]
+    (the loop's own table search, :func:`pipeline.sim.kernel._bracket`)."""
+    return _bracket(axis, axis.shape[0], x)
 
 
 @jit
