@@ -20,6 +20,7 @@ import hashlib
 import importlib
 import json
 import os
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -276,6 +277,18 @@ def write_text_atomic(text: str | bytes, path: str | Path) -> Path:
     data = text.encode() if isinstance(text, str) else text
     _atomic_write(path, lambda tmp: Path(tmp).write_bytes(data))
     return path
+
+
+def replace_folder(tmp: str | Path, out: str | Path) -> None:
+    """Put the completed folder ``tmp`` in place of ``out`` (removed first if present) by a rename, so a reader
+    sees the old folder or the whole new one; an OS error becomes :class:`OutputError` naming ``out``."""
+    out = Path(out)
+    try:
+        if out.is_dir():
+            shutil.rmtree(out)
+        os.replace(tmp, out)
+    except OSError as exc:
+        raise OutputError(out, exc.strerror or type(exc).__name__) from None
 
 
 def read_artifact(path: str | Path) -> tuple[pd.DataFrame, dict]:

@@ -24,7 +24,6 @@ the other vehicles are done.
 from __future__ import annotations
 
 import argparse
-import os
 import shutil
 import sys
 import tempfile
@@ -134,12 +133,9 @@ def run_batch(a) -> int:
         if failed:
             print(f"ERROR ({RULE}): " + "; ".join(failed), file=sys.stderr)
             return 1
-        try:
-            if out.is_dir():
-                shutil.rmtree(out)
-            os.replace(tmp, out)
-        except OSError as exc:
-            raise OutputError(out, exc.strerror or type(exc).__name__) from None
+        from ..provenance import replace_folder
+
+        replace_folder(tmp, out)
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)

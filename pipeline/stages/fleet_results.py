@@ -28,7 +28,6 @@ technology option's effect across the fleet (:func:`option_effects`) and the bes
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import shutil
 import tempfile
@@ -167,12 +166,9 @@ def build_dataset(fleet_file: str, inputs_root: str, batch_dirs: list[str], out:
                                                                  "base": fleet.option_base[o],
                                                                  "choices": list(opt["choices"])}
                                                              for o, opt in fleet.options.items()}}})
-        try:
-            if out_path.is_dir():
-                shutil.rmtree(out_path)
-            os.replace(tmp, out_path)
-        except OSError as exc:
-            raise OutputError(out_path, exc.strerror or type(exc).__name__) from None
+        from ..provenance import replace_folder
+
+        replace_folder(tmp, out_path)
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
