@@ -72,7 +72,8 @@ def bench_size(n: int, work: Path, cores: int, batch_size: int | None) -> dict:
     inputs, results = work / "inputs", work / "results"
     subprocess.run([sys.executable, "-m", "pipeline", "make-fleet", "--vehicles", str(n), "--out", str(inputs)],
                    cwd=REPO, check=True, capture_output=True)
-    cfg = [f"inputs={inputs}", f"results={results}"] + ([f"batch_size={batch_size}"] if batch_size else [])
+    cfg = [f"inputs={inputs}", f"results={results}", f"fleets=[synthetic-{n}]"] + (
+        [f"batch_size={batch_size}"] if batch_size else [])
     cmd = [sys.executable, "-m", "snakemake", "--cores", str(cores), "--config", *cfg]
     load0 = os.getloadavg()[0]
     full = run_measured(cmd, work / "run.log")

@@ -7,7 +7,8 @@ results: results
 # Vehicles to simulate (ids of inputs/vehicles/<id>.yaml); empty = every vehicle found.
 vehicles: []
 
-# Fleets to simulate (ids of inputs/fleets/<id>.yaml); empty = every fleet found.
+# Fleets to simulate (ids of inputs/fleets/<id>.yaml); empty = none. A fleet is a study of its own (often
+# thousands of vehicles), run when named: snakemake --cores all --config 'fleets=[tractor-4x2-options]'.
 fleets: []
 
 # Vehicles simulated by one job (the vehicle files and variants in batches of their own, each fleet in its own).

@@ -336,7 +336,7 @@ VARIANTS = {
     if spec["base"] in BASE_VEHICLES
 }
 VEHICLES = BASE_VEHICLES + list(VARIANTS)
-# vehicle wildcard limited to known vehicles (keeps reports/comparison.html out of render_report)
+# vehicle wildcard limited to known vehicles (keeps reports/comparison.html out of declare_and_report)
 VEHICLE_RE = "|".join(re.escape(v) for v in VEHICLES) or "(?!)"
 
 
@@ -373,9 +373,10 @@ def vehicle_runs(vehicle):
 
 
 def _load_fleets():
-    """The selected fleets, expanded; every problem of every fleet file at once."""
+    """The fleets named in the config (none by default: a fleet is a study of its own), expanded; every
+    problem of every fleet file at once."""
     found = fleets.fleet_ids(INPUTS)
-    selected = list(config.get("fleets") or found)
+    selected = list(config.get("fleets") or [])
     missing = sorted(set(selected) - set(found))
     if missing:
         raise WorkflowError(
@@ -620,17 +621,11 @@ def declare_args(wildcards, input):
     return " ".join(args)
 
 
-def report_inputs(wildcards):
-    files = declare_inputs(wildcards)
-    files["declaration"] = f"{RESULTS}/declarations/{wildcards.vehicle}.json"
-    return files
-
-
 def report_args(wildcards, input):
+    """Options of the declaration and its report (declare_and_report) beside the vehicle and WHTC factors."""
     description = VARIANTS.get(wildcards.vehicle, {}).get("description")
     return " ".join(
-        [f"--summary {shlex.quote(summary_file(wildcards.vehicle))}"]
-        + [f"--artifact {a}" for a in input.artifacts]
+        [declare_args(wildcards, input)]
         + [f"--modal {shlex.quote(m)}" for m in modal_files(wildcards.vehicle)]
         + ([f"--description {shlex.quote(description)}"] if description else [])
     )

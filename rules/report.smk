@@ -22,31 +22,18 @@ rule write_declaration_weights:
         "|| (cat {log:q} >&2; exit 1)"
 
 
-rule write_declaration:
+rule declare_and_report:
+    # the declaration record and its audit report in one job: the report renders the declaration just
+    # written, and one process pays Python's and matplotlib's start-up once for both
     input:
         unpack(declare_inputs),
-        code=module_files("pipeline.stages.declare", "pipeline.declaration.expand"),
+        code=module_files(
+            "pipeline.stages.declare",
+            "pipeline.declaration.expand",
+            "pipeline.stages.report",
+        ),
     output:
-        f"{RESULTS}/declarations/{{vehicle}}.json",
-    log:
-        f"{RESULTS}/logs/write_declaration/{{vehicle}}.log",
-    wildcard_constraints:
-        vehicle=VEHICLE_RE,
-    conda:
-        "../envs/pipeline.yaml"
-    params:
-        args=declare_args,
-    shell:
-        "python -m pipeline declare --vehicle {input.vehicle:q} "
-        "--whtc-by-mission {input.whtc_by_mission:q} {params.args} "
-        "--out {output:q} 2> {log:q} || (cat {log:q} >&2; exit 1)"
-
-
-rule render_report:
-    input:
-        unpack(report_inputs),
-        code=REPORT_CODE,
-    output:
+        declaration=f"{RESULTS}/declarations/{{vehicle}}.json",
         html=report(
             f"{RESULTS}/reports/{{vehicle}}.html",
             caption="../pipeline/report/captions/audit_report.rst",
@@ -62,7 +49,7 @@ rule render_report:
             labels={"vehicle": "{vehicle}", "figure": "{name}"},
         ),
     log:
-        f"{RESULTS}/logs/render_report/{{vehicle}}.log",
+        f"{RESULTS}/logs/declare_and_report/{{vehicle}}.log",
     wildcard_constraints:
         vehicle=VEHICLE_RE,
     conda:
@@ -70,9 +57,9 @@ rule render_report:
     params:
         args=report_args,
     shell:
-        "python -m pipeline report --declaration {input.declaration:q} --vehicle {input.vehicle:q} "
-        "{params.args} --out {output.html:q} --plots-dir {output.plots:q} "
-        "2> {log:q} || (cat {log:q} >&2; exit 1)"
+        "python -m pipeline report --declaration-out {output.declaration:q} --vehicle {input.vehicle:q} "
+        "--whtc-by-mission {input.whtc_by_mission:q} {params.args} --out {output.html:q} "
+        "--plots-dir {output.plots:q} 2> {log:q} || (cat {log:q} >&2; exit 1)"
 
 
 rule compare_variants:

@@ -22,7 +22,9 @@ properties:
     type: array
     default: []
     items: {type: string, pattern: "^[A-Za-z0-9-]+$"}
-    description: fleet ids to simulate (inputs/fleets/<id>.yaml); empty = all fleets found
+    description: >-
+      fleet ids to simulate (inputs/fleets/<id>.yaml); empty = none (a fleet is a study of its own,
+      run when named)
   batch_size:
     type: integer
     minimum: 1

@@ -44,7 +44,7 @@ def example_run(tmp_path_factory):
     inputs = base / "inputs"
     shutil.copytree(REPO_ROOT / "inputs", inputs)
     results = base / "results"
-    cfg = [f"inputs={inputs}", f"results={results}"]
+    cfg = [f"inputs={inputs}", f"results={results}", "fleets=[tractor-4x2-options]"]
     proc = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--config", *cfg], cwd=REPO_ROOT,
                           capture_output=True, text=True)
     if proc.returncode != 0:

@@ -133,7 +133,7 @@ def test_touching_whtc_reruns_only_whtc_and_dependents(example_run):
     assert not rules & lab_untouched, rules
     # everything downstream of the mission factors follows
     assert "simulate_batch" in rules
-    assert "write_declaration" in rules and "render_report" in rules
+    assert "declare_and_report" in rules
     snakemake("--cores", "2", "--config", *cfg)  # bring results up to date again
 
 
@@ -235,7 +235,7 @@ def test_deleted_intermediate_artifact_is_rebuilt_by_a_plain_rerun(example_run):
     rules = planned_rules(proc)
     assert "ingest_fuel_map" in rules, proc.stdout
     # what depends on it is brought up to date in the same run
-    assert {"fit_fuel_map", "write_declaration"} <= set(rules), rules
+    assert {"fit_fuel_map", "declare_and_report"} <= set(rules), rules
     # rebuild just that file to keep this test short: same inputs give the same bytes, and nothing else reruns
     snakemake("--cores", "2", "--config", *cfg, "--", str(points))
     assert points.read_bytes() == before

@@ -186,8 +186,8 @@ SNAKEMAKE_RULES: dict[str, str] = {
     "fleet-dataset": "fleet_dataset",
     "fleet-report": "fleet_report",
     "declaration-weights": "write_declaration_weights",
-    "declare": "write_declaration",
-    "report": "render_report",
+    "declare": "declare_and_report",
+    "report": "declare_and_report",
     "compare": "compare_variants",
 }
 

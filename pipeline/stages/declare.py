@@ -974,6 +974,33 @@ def read_declaration(path: str | Path) -> dict:
     return record
 
 
+def add_declaration_options(p, required: bool = True) -> None:
+    """The options of the declaration beside the vehicle, summary and artifacts (``declare``, and ``report``
+    with ``--declaration-out``, where ``--whtc-by-mission`` is checked by the caller: ``required=False``)."""
+    p.add_argument("--whtc-by-mission", required=required, metavar="PATH",
+                   help="mission WHTC factors, results/engines/<id>/whtc_by_mission.parquet (required)")
+    p.add_argument("--whtc-correction", metavar="PATH",
+                   help="WHTC sub-cycle factors, results/engines/<id>/whtc_correction.parquet (default: none, "
+                        "engines with declared factors)")
+    p.add_argument("--weights", metavar="PATH",
+                   help="JSON list of {mission, loading, weight} (weights [-] summing to 1; default: the weights of "
+                        "Regulation (EU) 2019/1242 Annex I, renormalised over the simulated set)")
+    p.add_argument("--weighting-group",
+                   help="weighting group of the default weights, e.g. 5-LH (default: from the vehicle category)")
+    p.add_argument("--renormalise", action="store_true",
+                   help="renormalise --weights over the simulated set instead of refusing weights that do not sum "
+                        "to 1; recorded in the declaration (default: off)")
+
+
+def write_declaration(args: argparse.Namespace, out: str) -> dict:
+    """Build the declaration of parsed ``declare`` options, validate it and write it atomically to ``out``."""
+    record = build_declaration(args.vehicle, args.summary, args.whtc_by_mission, list(args.artifact),
+                               args.whtc_correction, args.weights, args.weighting_group, args.renormalise)
+    validate_declaration(record, out)
+    write_text_atomic(dumps_record(record), out)
+    return record
+
+
 def main(argv: list[str]) -> int:
     name, rest = argv[0], argv[1:]
     from ..cli import description
@@ -983,27 +1010,12 @@ def main(argv: list[str]) -> int:
                    help="vehicle YAML, inputs/vehicles/<id>.yaml or results/variants/<id>.yaml (required)")
     p.add_argument("--summary", required=True, metavar="PATH",
                    help="simulation summary, results/simulation/<batch>/<vehicle>/summary.parquet (required)")
-    p.add_argument("--whtc-by-mission", required=True, metavar="PATH",
-                   help="mission WHTC factors, results/engines/<id>/whtc_by_mission.parquet (required)")
-    p.add_argument("--whtc-correction", metavar="PATH",
-                   help="WHTC sub-cycle factors, results/engines/<id>/whtc_correction.parquet (default: none, "
-                        "engines with declared factors)")
     p.add_argument("--artifact", action="append", default=[], metavar="PATH",
                    help="component artifact (fuel_map, full_load, loss_map, alternator_map, whr_map ... .parquet; "
                         "repeatable; default: none)")
-    p.add_argument("--weights", metavar="PATH",
-                   help="JSON list of {mission, loading, weight} (weights [-] summing to 1; default: the weights of "
-                        "Regulation (EU) 2019/1242 Annex I, renormalised over the simulated set)")
-    p.add_argument("--weighting-group",
-                   help="weighting group of the default weights, e.g. 5-LH (default: from the vehicle category)")
-    p.add_argument("--renormalise", action="store_true",
-                   help="renormalise --weights over the simulated set instead of refusing weights that do not sum "
-                        "to 1; recorded in the declaration (default: off)")
+    add_declaration_options(p)
     p.add_argument("--out", required=True, metavar="PATH",
                    help="declaration JSON to write, results/declarations/<vehicle>.json (required)")
     args = p.parse_args(rest)
-    record = build_declaration(args.vehicle, args.summary, args.whtc_by_mission, list(args.artifact),
-                               args.whtc_correction, args.weights, args.weighting_group, args.renormalise)
-    validate_declaration(record, args.out)
-    write_text_atomic(dumps_record(record), args.out)
+    write_declaration(args, args.out)
     return 0

@@ -878,8 +878,14 @@ def main(argv: list[str]) -> int:
         write_text_atomic(html, args.out_html)
         return 0
     p = argparse.ArgumentParser(prog=f"python -m pipeline {name}", description=cli_description(name))
-    p.add_argument("--declaration", required=True, metavar="PATH",
-                   help="declaration JSON of the vehicle (results/declarations/<vehicle>.json; required)")
+    source = p.add_mutually_exclusive_group(required=True)
+    source.add_argument("--declaration", metavar="PATH",
+                        help="declaration JSON of the vehicle to report (results/declarations/<vehicle>.json; this "
+                             "or --declaration-out is required)")
+    source.add_argument("--declaration-out", metavar="PATH",
+                        help="write the vehicle's declaration here first, as `declare --out` does (with its "
+                             "--whtc-by-mission, --whtc-correction, --weights, --weighting-group, --renormalise), "
+                             "and report it: one process for both (the workflow's declare_and_report)")
     p.add_argument("--vehicle", required=True, metavar="PATH",
                    help="vehicle YAML (inputs/vehicles/<id>.yaml, or results/variants/<id>.yaml of a variant; "
                         "required)")
@@ -899,7 +905,16 @@ def main(argv: list[str]) -> int:
     p.add_argument("--plots-dir", metavar="DIR",
                    help="also write the key plots as standalone SVG files here (for snakemake --report; "
                         "default: not written)")
+    declaration = p.add_argument_group("declaration (with --declaration-out)")
+    from .declare import add_declaration_options, write_declaration
+
+    add_declaration_options(declaration, required=False)
     args = p.parse_args(rest)
+    if args.declaration_out:
+        if not args.whtc_by_mission:
+            p.error("--declaration-out needs --whtc-by-mission")
+        write_declaration(args, args.declaration_out)
+        args.declaration = args.declaration_out
     html, figures = render_report(args.declaration, args.vehicle, args.summary, list(args.modal), list(args.artifact),
                                   args.description)
     if args.plots_dir:

@@ -83,11 +83,16 @@ def _rules() -> dict[str, str]:
     return out
 
 
+#: Subcommands the workflow runs inside another one: the declaration is written by ``report --declaration-out``.
+RUN_INSIDE = {"declare": r"python -m pipeline report --declaration-out\b"}
+
+
 @pytest.mark.parametrize("subcommand,rule", sorted(labels.SNAKEMAKE_RULES.items()))
 def test_snakemake_rule_names_exist_and_run_their_subcommand(subcommand, rule):
     rules = _rules()
     assert rule in rules, f"rule {rule} not in rules/*.smk"
-    assert re.search(rf"python -m pipeline {re.escape(subcommand)}\b", rules[rule])
+    pattern = RUN_INSIDE.get(subcommand, rf"python -m pipeline {re.escape(subcommand)}\b")
+    assert re.search(pattern, rules[rule])
 
 
 def test_simulate_rule_name_from_the_artifact_path():
