@@ -184,6 +184,11 @@ class TriangulatedMap:
             value, inside = self._scalar(float(x), float(y))
             if inside:
                 return np.float64(value)
+        return self.evaluate(x, y)[0]
+
+    def evaluate(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """Values at (x, y), as :meth:`__call__`, and where (x, y) lies in the convex hull, as :meth:`inside_hull`
+        (one triangle search for both)."""
         shape = np.broadcast(np.asarray(x), np.asarray(y)).shape
         xx, yy = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
         q = self._normalise(xx, yy)
@@ -212,7 +217,7 @@ class TriangulatedMap:
             else:  # linear
                 out[outside] = self._barycentric_value(self._edge_owner[k], qo)
             self.extrapolation_count += int(outside.sum())
-        return out.reshape(shape)
+        return out.reshape(shape), inside.reshape(shape)
 
     def __repr__(self) -> str:
         return (f"{type(self).__name__}({self.x.size} points, {len(self._tri.simplices)} triangles, "
@@ -320,8 +325,9 @@ def engine_fuel_rate(fuel_map: FuelMap, full_load, speed_rpm, torque_nm):
     outside = np.zeros(n.shape, dtype=bool)
     fired = ~motoring
     if np.any(fired):
-        fuel[fired] = np.maximum(fuel_map(n[fired], t[fired]), 0.0)
-        outside[fired] = ~fuel_map.inside_hull(n[fired], t[fired])
+        value, inside = fuel_map.evaluate(n[fired], t[fired])
+        fuel[fired] = np.maximum(value, 0.0)
+        outside[fired] = ~inside
     return fuel, outside
 
 

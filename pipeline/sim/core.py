@@ -72,7 +72,8 @@ def mission_setup(inputs: VehicleInputs, spec: RunSpec, time_step_s: float | Non
                              inputs.alternator.get("pulley_ratio"), inputs.alternator.get("belt_efficiency"),
                              inputs.alternator_speeds_rpm)
     setup = build_setup(inputs.vehicle, inputs.engine, inputs.gearbox, inputs.full_load, inputs.loss_maps, auxs,
-                        spec.loading, time_step_s, source=inputs.paths.get("vehicle", "vehicle"))
+                        spec.loading, time_step_s, source=inputs.paths.get("vehicle", "vehicle"),
+                        cache=inputs.setup_cache)
     setup.components = build_components(inputs.vehicle, spec.mission_profile, p_el, inputs.alternator_map,
                                         inputs.alternator, N_COL)
     return setup

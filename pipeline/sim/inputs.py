@@ -42,17 +42,25 @@ class VehicleInputs:
     #: declaration mode: the plan of :func:`pipeline.declaration.expand.expand_declaration` (its runs carry
     #: their own vehicle settings; ``vehicle`` is then the plan's combined engineering view)
     declaration: object | None = None
+    #: loading-independent tables of the loop setup, by the content of their arguments, for the next run of
+    #: the vehicle (:func:`pipeline.sim.powertrain.build_setup` ``cache``); shared by copies of these inputs
+    setup_cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def mission_factors(self, mission_profile: str) -> tuple[float, float, float]:
         """``(correction_factor, cold_hot_balancing_factor, engine_electric_power_w)`` of a mission profile."""
-        row = self.whtc_by_mission[self.whtc_by_mission["mission"] == mission_profile].iloc[0]
-        chb = float(row["cold_hot_balancing_factor"]) if "cold_hot_balancing_factor" in row.index else 1.0
+        df = self.whtc_by_mission
+        i = int(np.flatnonzero(df["mission"].to_numpy() == mission_profile)[0])
+
+        def value(col):
+            return float(df[col].to_numpy()[i])
+
+        chb = value("cold_hot_balancing_factor") if "cold_hot_balancing_factor" in df.columns else 1.0
         if not np.isfinite(chb):
             chb = 1.0
-        p_el = float(row["engine_electric_power_kw"]) * 1000.0 if "engine_electric_power_kw" in row.index else 0.0
+        p_el = value("engine_electric_power_kw") * 1000.0 if "engine_electric_power_kw" in df.columns else 0.0
         if not np.isfinite(p_el):
             p_el = 0.0
-        return float(row["correction_factor"]), chb, p_el
+        return value("correction_factor"), chb, p_el
 
 
 def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_path, whtc_by_mission_path,

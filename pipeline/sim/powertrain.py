@@ -8,6 +8,7 @@ evaluates and packs.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -106,9 +107,41 @@ def _pack_polygons(polygons: Sequence[ShiftPolygon]):
     return pd_, pdn, pu_, pun
 
 
+def _content_key(value, refs: list):
+    """Hashable key of ``value`` by content (numbers, strings, arrays, sequences, mappings, frozen dataclasses
+    of those); other objects (the lab models) by identity, kept alive in ``refs`` so that the identity is not
+    reused while a cache entry holds the key."""
+    if value is None or isinstance(value, (str, bool, int, float, np.integer, np.floating)):
+        return value
+    if isinstance(value, np.ndarray):
+        return ("array", value.dtype.str, value.shape, value.tobytes())
+    if isinstance(value, (list, tuple)):
+        return ("seq",) + tuple(_content_key(v, refs) for v in value)
+    if isinstance(value, Mapping):
+        return ("map",) + tuple((str(k), _content_key(v, refs)) for k, v in sorted(value.items(), key=lambda kv: str(kv[0])))
+    if dataclasses.is_dataclass(value) and getattr(type(value), "__dataclass_params__").frozen:
+        return (type(value).__qualname__,) + tuple(_content_key(getattr(value, f.name), refs)
+                                                   for f in dataclasses.fields(value))
+    refs.append(value)
+    return ("object", id(value))
+
+
+def _cached(cache: dict | None, name: str, args: tuple, compute):
+    """``compute()``, or its value from ``cache`` (a dict the caller keeps) for the same ``args`` (by content,
+    :func:`_content_key`); ``cache=None`` always computes."""
+    if cache is None:
+        return compute()
+    refs: list = []
+    key = (name, _content_key(args, refs))
+    if key not in cache:
+        cache[key] = (compute(), refs)
+    return cache[key][0]
+
+
 def build_setup(vehicle: Mapping, engine: Mapping, gearbox: Mapping, full_load, loss_maps: Mapping[int, object],
                 auxiliaries: Sequence, loading: str | float, time_step_s: float | None = None,
-                vehicle_height_m: float = veh.DEFAULT_VEHICLE_HEIGHT_M, source: str = "vehicle") -> SimulationSetup:
+                vehicle_height_m: float = veh.DEFAULT_VEHICLE_HEIGHT_M, source: str = "vehicle",
+                cache: dict | None = None) -> SimulationSetup:
     """Loop parameters of a vehicle at one loading.
 
     Parameters
@@ -130,6 +163,10 @@ def build_setup(vehicle: Mapping, engine: Mapping, gearbox: Mapping, full_load, 
         Loading name of ``vehicle["loadings"]`` or payload in kg.
     time_step_s : float, optional
         Simulation step; default ``vehicle["simulation"]["time_step_s"]`` (schema default 0.5 s).
+    cache : dict, optional
+        Tables that do not depend on the loading (shift polygons, n95h, CdA table, auxiliary speed table), kept
+        by the caller for the next run of the same vehicle and looked up by the content of their arguments
+        (:func:`_cached`); the values are not changed by the setup or the simulation.
     """
     c = Collector()
     gtype = str(gearbox.get("type", "AMT"))
@@ -161,8 +198,9 @@ def build_setup(vehicle: Mapping, engine: Mapping, gearbox: Mapping, full_load, 
                   rows=sorted(set(bad)))
     c.raise_if_any("simulate")
     try:
-        cda_v, cda_a = veh.cda_table(float(vehicle["cda_m2"]), cw_mode, vehicle.get("category", "tractor"),
-                                     vehicle_height_m, cw_table, vehicle.get("cross_wind_configuration"))
+        cda_args = (float(vehicle["cda_m2"]), cw_mode, vehicle.get("category", "tractor"), vehicle_height_m, cw_table,
+                    vehicle.get("cross_wind_configuration"))
+        cda_v, cda_a = _cached(cache, "cda_table", cda_args, lambda: veh.cda_table(*cda_args))
     except ValueError as err:
         c.add(source, str(err), column="cross_wind_correction", value=cw_mode)
         c.raise_if_any("simulate")
@@ -173,10 +211,12 @@ def build_setup(vehicle: Mapping, engine: Mapping, gearbox: Mapping, full_load, 
     fl_t = np.asarray(full_load.max_torque_nm, float)
     fl_m = np.asarray(full_load.motoring_torque_nm, float)
     fl_p = np.asarray(full_load.pt1_s, float)
-    n95 = n95h_speed(fl_n, fl_t)
+    n95 = _cached(cache, "n95h", (fl_n, fl_t), lambda: n95h_speed(fl_n, fl_t))
     limits = gearbox.get("max_input_torque_nm") or [None] * ng
-    polygons = declaration_shift_polygons(fl_n, fl_t, fl_m, idle_rpm, ratios, axle, r_dyn, limits)
-    aux_n, aux_p = total_speed_table(auxiliaries, min(idle_rpm, fl_n[0]) * 0.5, max(fl_n[-1], 3000.0))
+    poly_args = (fl_n, fl_t, fl_m, idle_rpm, ratios, axle, r_dyn, limits)
+    polygons = list(_cached(cache, "shift_polygons", poly_args, lambda: declaration_shift_polygons(*poly_args)))
+    aux_args = (list(auxiliaries), min(idle_rpm, fl_n[0]) * 0.5, max(fl_n[-1], 3000.0))
+    aux_n, aux_p = _cached(cache, "auxiliary_speed_table", aux_args, lambda: total_speed_table(*aux_args))
     ret = vehicle.get("retarder") or {"type": "none"}
     rtype = RETARDER_TYPES[ret.get("type", "none")]
     table = ret.get("loss_table") or [[0.0, 0.0], [1.0, 0.0]]

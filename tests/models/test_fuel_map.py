@@ -220,3 +220,18 @@ def test_bundled_example_map_is_plausible():
     high, low, _ = implausible_efficiency(df.engine_speed_rpm, df.torque_nm, df.fuel_g_per_h, 11.78,
                                           fl.max_torque_nm.max())
     assert not high.any() and not low.any()
+
+
+def test_evaluate_gives_the_values_and_the_hull_flags_of_one_search():
+    """``evaluate`` (one triangle search) = the map's values and :meth:`inside_hull`, for the points inside,
+    on the boundary, outside and not finite."""
+    fm = square_map("clamp")
+    n = np.array([1300.0, 600.0, 2000.0, 2500.0, 1300.0, np.nan])
+    t = np.array([500.0, 2000.0, 0.0, 1000.0, -100.0, 100.0])
+    value, inside = fm.evaluate(n, t)
+    assert inside.tolist() == [True, True, True, False, False, False]
+    assert inside.tolist() == fm.inside_hull(n, t).tolist()
+    # inside: the plane; outside: clamped to the nearest boundary point, (2000, 1000) and (1300, 0)
+    assert value[:5] == pytest.approx([plane(1300, 500), plane(600, 2000), plane(2000, 0), plane(2000, 1000),
+                                       plane(1300, 0)], rel=EXACT)
+    assert np.isnan(value[5])
