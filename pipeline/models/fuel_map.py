@@ -139,9 +139,12 @@ class TriangulatedMap:
     def _barycentric_value(self, simplex: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Value of the plane of triangle ``simplex`` at normalised points ``q`` (also outside it)."""
         tr = self._tri.transform[simplex]
-        b = np.einsum("mij,mj->mi", tr[:, :2, :], q - tr[:, 2, :])
-        bary = np.column_stack([b, 1.0 - b.sum(axis=1)])
-        return np.einsum("mi,mi->m", bary, self.z[self._tri.simplices[simplex]])
+        d0 = q[:, 0] - tr[:, 2, 0]
+        d1 = q[:, 1] - tr[:, 2, 1]
+        b0 = tr[:, 0, 0] * d0 + tr[:, 0, 1] * d1
+        b1 = tr[:, 1, 0] * d0 + tr[:, 1, 1] * d1
+        z = self.z[self._tri.simplices[simplex]]
+        return b0 * z[:, 0] + b1 * z[:, 1] + (1.0 - (b0 + b1)) * z[:, 2]
 
     def inside_hull(self, x, y) -> np.ndarray:
         """True where (x, y) lies in the convex hull of the points (boundary included)."""
@@ -193,10 +196,15 @@ class TriangulatedMap:
         xx, yy = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
         q = self._normalise(xx, yy)
         finite = np.all(np.isfinite(q), axis=1)
-        s = np.full(q.shape[0], -1, dtype=int)
-        s[finite] = self._tri.find_simplex(q[finite], tol=_HULL_TOL)
-        out = np.full(q.shape[0], np.nan)
+        if finite.all():
+            s = self._tri.find_simplex(q, tol=_HULL_TOL)
+        else:
+            s = np.full(q.shape[0], -1, dtype=int)
+            s[finite] = self._tri.find_simplex(q[finite], tol=_HULL_TOL)
         inside = s >= 0
+        if inside.all():  # the usual case: no masks to gather and scatter
+            return self._barycentric_value(s, q).reshape(shape), inside.reshape(shape)
+        out = np.full(q.shape[0], np.nan)
         if np.any(inside):
             out[inside] = self._barycentric_value(s[inside], q[inside])
         outside = finite & ~inside

@@ -89,7 +89,9 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle, components=None) -> n
                 f"{f['launch']:.1f} kN at launch (clutch slipping, engine at idle {f['idle_rpm']:.0f} rpm, "
                 f"{f['idle_torque_nm']:.0f} N·m) and at most {f['peak']:.1f} kN (at {f['peak_rpm']:.0f} rpm, "
                 f"{f['peak_torque_nm']:.0f} N·m)")
-        return out[:n].copy()
+        # the rows written (a view: the untouched rows of the buffer were never paged in, and a copy of the
+        # written ones would cost as much as a tenth of the loop)
+        return out[:n]
     raise SimulationError(f"cycle '{cycle.name}': step capacity exceeded")
 
 
