@@ -6,7 +6,10 @@ loading numba's on-disk cache) and the median of >= 5 warm runs after a warm-up;
 with the alternator auxiliary replaced by a battery and a smart alternator (:data:`SMART_ELECTRICAL`).  Prints
 one line per case:
 
-    <case> median_s=<x> cold_s=<y> steps=<n> simulated_s_per_s=<z>
+    <case> median_s=<x> cpu_median_s=<c> cold_s=<y> steps=<n> simulated_s_per_s=<z>
+
+``median_s`` is wall-clock time; ``cpu_median_s`` the process CPU time of the same runs (``time.process_time``),
+the figure to compare on a shared machine, where other jobs stretch the wall-clock time of a run.
 
 Inputs: the bundled example under ``inputs/`` (the lab artifacts are built first, in a temporary folder, with
 the package's own ``ingest``/``fit-*`` subcommands) or, when it is absent or ``--synthetic`` is given, the
@@ -76,14 +79,15 @@ def bench(inputs, runs: int, cases=CASES, label: str = "") -> list[str]:
         res = simulate_run(inputs, spec, cycle)
         cold = time.perf_counter() - t0
         simulate_run(inputs, spec, cycle)  # warm-up
-        times = []
+        times, cpu = [], []
         for _ in range(max(runs, 5)):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             res = simulate_run(inputs, spec, cycle)
             times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
         med = statistics.median(times)
-        lines.append(f"{case}{label} median_s={med:.4f} cold_s={cold:.3f} steps={len(res.steps)} "
-                     f"simulated_s_per_s={res.summary['time_s'] / med:.0f}")
+        lines.append(f"{case}{label} median_s={med:.4f} cpu_median_s={statistics.median(cpu):.4f} cold_s={cold:.3f} "
+                     f"steps={len(res.steps)} simulated_s_per_s={res.summary['time_s'] / med:.0f}")
     return lines
 
 
