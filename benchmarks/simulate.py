@@ -11,6 +11,11 @@ one line per case:
 ``median_s`` is wall-clock time; ``cpu_median_s`` the process CPU time of the same runs (``time.process_time``),
 the figure to compare on a shared machine, where other jobs stretch the wall-clock time of a run.
 
+Measured on the shared 2-core box (load average 8.1-8.9 from other jobs; medians of 15 warm runs, three
+runs of the script): long-haul cpu_median_s 0.032-0.034 (median_s 0.065-0.076; before the setup cache and the
+single fuel-map search 0.040-0.052), with battery + smart alternator 0.040-0.042 (1.18-1.29x the baseline);
+``docs/simulation.md`` ("Speed") has the breakdown.
+
 Inputs: the bundled example under ``inputs/`` (the lab artifacts are built first, in a temporary folder, with
 the package's own ``ingest``/``fit-*`` subcommands) or, when it is absent or ``--synthetic`` is given, the
 synthetic powertrain and cycles of :mod:`pipeline.sim.synthetic`.
