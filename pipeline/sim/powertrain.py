@@ -111,7 +111,9 @@ def _content_key(value, refs: list):
     """Hashable key of ``value`` by content (numbers, strings, arrays, sequences, mappings, frozen dataclasses
     of those); other objects (the lab models) by identity, kept alive in ``refs`` so that the identity is not
     reused while a cache entry holds the key."""
-    if value is None or isinstance(value, (str, bool, int, float, np.integer, np.floating)):
+    if isinstance(value, (float, np.floating)):
+        return ("float", float(value).hex())   # NaN equals NaN (no new entry per call)
+    if value is None or isinstance(value, (str, bool, int, np.integer)):
         return value
     if isinstance(value, np.ndarray):
         return ("array", value.dtype.str, value.shape, value.tobytes())

@@ -45,3 +45,16 @@ def test_cached_setup_equals_the_computed_one_for_every_loading():
     assert not np.array_equal(s2.aux, ref.aux)
     assert s2.cda[0, 1] == 6.0 and ref.cda[0, 1] == 5.5
     assert s2.pd.tolist() != ref.pd.tolist()
+
+
+def test_content_key_is_by_value_and_stable_for_nan():
+    from pipeline.sim.powertrain import _content_key
+
+    refs: list = []
+    a = _content_key((np.array([1.0, 2.0]), [None, 3.5], float("nan"), {"k": 1}), refs)
+    b = _content_key((np.array([1.0, 2.0]), [None, 3.5], float("nan"), {"k": 1}), refs)
+    assert a == b and hash(a) == hash(b)
+    assert a != _content_key((np.array([1.0, 2.5]), [None, 3.5], float("nan"), {"k": 1}), refs)
+    # other objects count by identity and are kept alive by the entry
+    obj = object()
+    assert _content_key(obj, refs) == ("object", id(obj)) and refs[-1] is obj
