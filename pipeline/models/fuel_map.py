@@ -139,9 +139,12 @@ class TriangulatedMap:
     def _barycentric_value(self, simplex: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Value of the plane of triangle ``simplex`` at normalised points ``q`` (also outside it)."""
         tr = self._tri.transform[simplex]
-        b = np.einsum("mij,mj->mi", tr[:, :2, :], q - tr[:, 2, :])
-        bary = np.column_stack([b, 1.0 - b.sum(axis=1)])
-        return np.einsum("mi,mi->m", bary, self.z[self._tri.simplices[simplex]])
+        d0 = q[:, 0] - tr[:, 2, 0]
+        d1 = q[:, 1] - tr[:, 2, 1]
+        b0 = tr[:, 0, 0] * d0 + tr[:, 0, 1] * d1
+        b1 = tr[:, 1, 0] * d0 + tr[:, 1, 1] * d1
+        z = self.z[self._tri.simplices[simplex]]
+        return b0 * z[:, 0] + b1 * z[:, 1] + (1.0 - (b0 + b1)) * z[:, 2]
 
     def inside_hull(self, x, y) -> np.ndarray:
         """True where (x, y) lies in the convex hull of the points (boundary included)."""
@@ -184,14 +187,24 @@ class TriangulatedMap:
             value, inside = self._scalar(float(x), float(y))
             if inside:
                 return np.float64(value)
+        return self.evaluate(x, y)[0]
+
+    def evaluate(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """Values at (x, y), as :meth:`__call__`, and where (x, y) lies in the convex hull, as :meth:`inside_hull`
+        (one triangle search for both)."""
         shape = np.broadcast(np.asarray(x), np.asarray(y)).shape
         xx, yy = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
         q = self._normalise(xx, yy)
         finite = np.all(np.isfinite(q), axis=1)
-        s = np.full(q.shape[0], -1, dtype=int)
-        s[finite] = self._tri.find_simplex(q[finite], tol=_HULL_TOL)
-        out = np.full(q.shape[0], np.nan)
+        if finite.all():
+            s = self._tri.find_simplex(q, tol=_HULL_TOL)
+        else:
+            s = np.full(q.shape[0], -1, dtype=int)
+            s[finite] = self._tri.find_simplex(q[finite], tol=_HULL_TOL)
         inside = s >= 0
+        if inside.all():  # the usual case: no masks to gather and scatter
+            return self._barycentric_value(s, q).reshape(shape), inside.reshape(shape)
+        out = np.full(q.shape[0], np.nan)
         if np.any(inside):
             out[inside] = self._barycentric_value(s[inside], q[inside])
         outside = finite & ~inside
@@ -212,7 +225,7 @@ class TriangulatedMap:
             else:  # linear
                 out[outside] = self._barycentric_value(self._edge_owner[k], qo)
             self.extrapolation_count += int(outside.sum())
-        return out.reshape(shape)
+        return out.reshape(shape), inside.reshape(shape)
 
     def __repr__(self) -> str:
         return (f"{type(self).__name__}({self.x.size} points, {len(self._tri.simplices)} triangles, "
@@ -320,8 +333,9 @@ def engine_fuel_rate(fuel_map: FuelMap, full_load, speed_rpm, torque_nm):
     outside = np.zeros(n.shape, dtype=bool)
     fired = ~motoring
     if np.any(fired):
-        fuel[fired] = np.maximum(fuel_map(n[fired], t[fired]), 0.0)
-        outside[fired] = ~fuel_map.inside_hull(n[fired], t[fired])
+        value, inside = fuel_map.evaluate(n[fired], t[fired])
+        fuel[fired] = np.maximum(value, 0.0)
+        outside[fired] = ~inside
     return fuel, outside
 
 
