@@ -1588,6 +1588,12 @@ def import_vecto_job(job: str | Path, out_dir: str | Path, search_dirs: Iterable
         vehicle["gearbox"] = gearbox.id
         if gearbox.shift:
             vehicle["shift"] = gearbox.shift
+        if table_version == "vecto-3.0.1":
+            # a VECTO 3.0.x job: its launches as VECTO 3.0.1 made them (after a stop the last drive gear when
+            # not above the start-gear rule's gear, else gear 1; pipeline.sim.kernel.launch_gear)
+            vehicle.setdefault("shift", {})["start_gear_model"] = "vecto-3.0.1"
+            ctx.note(job, "VECTO 3.0.x job (header FileVersion <= 2): shift.start_gear_model vecto-3.0.1 "
+                          "(VECTO 3.0.1's launch gear)")
         if "retarder" in veh_part:
             vehicle["retarder"] = veh_part["retarder"]
         vehicle["auxiliaries"] = auxiliaries

@@ -247,6 +247,11 @@ properties:
       start_torque_reserve: {type: number, minimum: 0, maximum: 1, default: 0.2}
       start_speed_m_per_s: {type: number, exclusiveMinimum: 0, default: 2.0}
       start_acceleration_m_per_s2: {type: number, exclusiveMinimum: 0, default: 0.6}
+      start_gear_model:
+        type: string
+        enum: [vecto, vecto-3.0.1]
+        default: vecto
+        description: "launch gear: vecto = the start-gear rule at every launch (current VECTO); vecto-3.0.1 = VECTO 3.0.1's (after a stop the last drive gear if not above the rule's gear, else gear 1)"
   retarder:
     type: object
     additionalProperties: false

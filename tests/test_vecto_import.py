@@ -231,6 +231,7 @@ def test_class5_yaml_validate_and_equal_source(class5, repo_root):
     assert sh["downshift_after_upshift_delay_s"] == g["DownshiftAferUpshiftDelay"]
     assert sh["upshift_after_downshift_delay_s"] == g["UpshiftAfterDownshiftDelay"]
     assert sh["upshift_min_acceleration_m_per_s2"] == g["UpshiftMinAcceleration"]
+    assert "start_gear_model" not in sh          # a current job: the start-gear rule at every launch
     if "min_shift_time_s" in schema(repo_root, "vehicle.schema.yaml")["properties"]["shift"]["properties"]:
         assert sh["min_shift_time_s"] == g["ShiftTime"]
     else:  # schema key requested from the lead: until then the value is reported as not carried over
@@ -554,6 +555,9 @@ def test_vecto_301_job_dash_shift_polygons_lac_dec_and_cross_wind(tmp_path, repo
     assert veh["driver"]["look_ahead_coasting"] == {"enabled": True, "min_speed_kmh": 50.0,
                                                     "model": "fixed-deceleration", "deceleration_m_per_s2": -0.5}
     assert veh["cross_wind_correction"] == "vecto-speed-dependent"        # CdCorrMode CdOfVdecl
+    # a VECTO 3.0.x job (header FileVersion 2): VECTO 3.0.1's launch gears
+    assert json.loads(job.read_text(encoding="utf-8-sig"))["Header"]["FileVersion"] == 2
+    assert veh["shift"]["start_gear_model"] == "vecto-3.0.1"
     gbx = load_yaml(tmp_path / "inputs/gearboxes/12t-Delivery-Truck/gearbox.yaml")
     assert gbx["gear_ratios"] == [g["Ratio"] for g in vgbx["Gears"][1:]]
     # the same job declared with VECTO 3.0.1: its cross-wind coefficients on request

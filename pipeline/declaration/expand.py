@@ -25,6 +25,8 @@ certification are ... automatically defined by VECTO during calculation"):
   vecto-3.0.1: the fixed-deceleration trigger -0.5 m/s² from 50 km/h that VECTO 3.0.1 job files give),
   overspeed 5 km/h above the target from 50 km/h (``Driver_OverspeedEcoRoll.md``), eco-roll and engine
   stop/start only where declared as ADAS (current tables);
+* the launch gear (``shift.start_gear_model``): the start-gear rule at every launch (current tables) or VECTO
+  3.0.1's launch gear (vecto-3.0.1, :func:`pipeline.sim.kernel.launch_gear`);
 * the 0.5 s time step and the 90 km/h speed limiter of N3 lorries (Council Directive 92/6/EEC as amended).
 
 Each run's vehicle settings are an engineering-mode vehicle dict (``schemas/vehicle.schema.yaml``, defaults
@@ -70,6 +72,9 @@ UNDERSPEED_KMH = 5.0
 #: Look-ahead coasting of vecto-3.0.1 declaration jobs (the job files' ``LAC`` block: ``Dec`` -0.5 m/s²,
 #: ``MinSpeed`` 50 km/h).
 LAC_301_DECELERATION_M_PER_S2 = -0.5
+#: Launch-gear semantics of the declaration runs (``shift.start_gear_model``): VECTO 3.0.1's launch gear with
+#: the vecto-3.0.1 tables, the start-gear rule at every launch with the current ones.
+START_GEAR_MODEL = {"current": "vecto", "vecto-3.0.1": "vecto-3.0.1"}
 LAC_MIN_SPEED_KMH = 50.0
 #: Tyres of the standard trailers' axles.  The tables give their dimension (``Body_Trailers_Weights.csv``
 #: ``Wheels``) but no rolling resistance: this package takes RRC_ISO 0.0055 and an ISO test load of 37 500 N
@@ -349,6 +354,7 @@ def expand_declaration(declared: Mapping[str, Any], source: str = "vehicle") -> 
             for key in ("axle_ratio", "retarder", "shift"):
                 if key in declared:
                     veh[key] = copy.deepcopy(declared[key])
+            veh.setdefault("shift", {})["start_gear_model"] = START_GEAR_MODEL[version]
             bad = validate_yaml(veh, schema, f"{source} ({name} {ld.loading}, expanded)")
             if bad:
                 problems.extend(bad)

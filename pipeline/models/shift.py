@@ -289,6 +289,8 @@ class ShiftParams:
     start_torque_reserve: float = 0.2
     start_speed_m_per_s: float = 2.0
     start_acceleration_m_per_s2: float = 0.6
+    #: launch-gear semantics: ``vecto`` (the start-gear rule at every launch, current VECTO) or ``vecto-3.0.1``
+    start_gear_model: str = "vecto"
     min_time_between_shifts_s: float = MIN_TIME_BETWEEN_SHIFTS_S
 
     @property
@@ -313,5 +315,6 @@ class ShiftParams:
             start_torque_reserve=float(s.get("start_torque_reserve", 0.2)),
             start_speed_m_per_s=float(s.get("start_speed_m_per_s", 2.0)),
             start_acceleration_m_per_s2=float(s.get("start_acceleration_m_per_s2", 0.6)),
+            start_gear_model=str(s.get("start_gear_model", "vecto")),
             min_time_between_shifts_s=float(s.get("min_shift_time_s", MIN_TIME_BETWEEN_SHIFTS_S)),
         )

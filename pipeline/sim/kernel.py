@@ -100,7 +100,8 @@ P_EVENT_ITER = 40   # bisection steps locating a gear-shift decision within a st
 P_LAC_MODEL = 41    # look-ahead coasting: 0 decision factor (current VECTO), 1 fixed deceleration (LAC.Dec)
 P_LAC_DEC = 42      # fixed-deceleration model: target retardation, m/s2 (< 0)
 P_PIDLE = 43        # stationary full-load power at idle speed, W (set by the loop at its start)
-N_PAR = 44
+P_START_MODEL = 44  # launch gear: 0 start-gear rule at every launch (current VECTO), 1 VECTO 3.0.1 (launch_gear)
+N_PAR = 45
 
 # --- output columns -------------------------------------------------------------------------------------
 C_T = 0
@@ -574,6 +575,36 @@ def polygon_speed(poly, npts, t):
             hi = mid
     return poly[lo, 1] + (poly[hi, 1] - poly[lo, 1]) * (t - poly[lo, 0]) / (poly[hi, 0] - poly[lo, 0])
 
+@jit
+def fixed_deceleration_curve_acceleration(v1, dt, d_k, v_k, a_lac):
+    """Acceleration that brings the vehicle at the end of a step onto the fixed-deceleration coasting curve
+    into a lower target ``v_k`` at distance ``d_k`` ahead.
+
+    The curve of the fixed-deceleration look-ahead model (manual *Driver: Look-Ahead Coasting*, VECTO 2 text:
+    coasting starts ``(v² − v_k²) / (2 |a_lookahead|)`` before the target) is
+    ``v_c(s) = sqrt(v_k² + 2 |a_lookahead| (s_k − s))``; it is read at the point reached after the step at the
+    start speed (``d_k − v1 dt``, at least 0).
+
+    Parameters
+    ----------
+    v1 : float
+        Speed at the start of the step. [m/s]
+    dt : float
+        Step length. [s]
+    d_k : float
+        Distance to the lower target's point. [m]
+    v_k : float
+        Lower target speed. [m/s]
+    a_lac : float
+        Target retardation of the model (``LAC.Dec``, < 0). [m/s²]
+    """
+    d_end = d_k - v1 * dt
+    if d_end < 0.0:
+        d_end = 0.0
+    v_c = math.sqrt(v_k * v_k - 2.0 * a_lac * d_end)
+    return (v_c - v1) / dt
+
+
 
 @jit
 def braking_limit(s, v1, dt, a_max, drops, dptr, brk):
@@ -786,18 +817,20 @@ def static_fcmap_torque(a, v, g, sinb, cosb, pt):
 
 @jit
 def start_gear(sinb, cosb, pt, sh):
-    """Drive-off gear: the highest gear whose engine speed at the start speed is at least idle and not left of
-    its downshift line, and which keeps the start torque reserve at start speed and start acceleration.
+    """Drive-off gear (manual *Gearbox Editor: Start Gear*): a fictional load case at the reference speed
+    ``StartSpeed`` and reference acceleration ``StartAcc`` on the actual gradient, with the transmission
+    losses and the auxiliary power; the highest gear whose engine speed at the start speed is at least idle
+    and which provides the start torque reserve ``StartTqReserve`` there.
 
     The launch itself runs with the clutch slipping and the engine at idle speed until the gear's speed
     reaches idle, so the start torque reserve must also hold there: at standstill, with the full-load torque
     at idle speed (on the flat this never binds for a heavy truck; on a steep grade it selects the gear that
-    can pull away instead of one that creeps and must downshift during the traction interruption).
+    can pull away instead of one that creeps and must downshift during the traction interruption).  The
+    downshift line plays no part (a start gear left of it at the start speed, e.g. gear 2 of the VECTO 3.0.1
+    12 t truck at 676 rpm, is what VECTO 3.0.1 launches in).
     """
     par = pt[PT_PAR]
     gears = pt[PT_GEARS]
-    pd = sh[SH_PD]
-    pdn = sh[SH_PDN]
     ng = int(par[P_NGEAR])
     vs = par[P_START_SPEED]
     for g in range(ng, 0, -1):
@@ -807,12 +840,28 @@ def start_gear(sinb, cosb, pt, sh):
         t_fc, t_full, w_e = static_fcmap_torque(par[P_START_ACC], vs, g, sinb, cosb, pt)
         if t_fc > (1.0 - par[P_START_RESERVE]) * t_full:
             continue
-        if w < polygon_speed(pd[g - 1], pdn[g - 1], t_fc):
-            continue
         t_fc0, t_full0, w_e0 = static_fcmap_torque(par[P_START_ACC], 0.0, g, sinb, cosb, pt)
         if t_fc0 > (1.0 - par[P_START_RESERVE]) * t_full0:
             continue
         return g
+    return 1
+
+
+@jit
+def launch_gear(g_rule, g_drive, launched):
+    """Launch gear of VECTO 3.0.1 (``shift.start_gear_model: vecto-3.0.1``), read from its modal results.
+
+    The first launch of a cycle takes the start-gear rule's gear ``g_rule``.  A later launch takes the last
+    drive gear ``g_drive`` engaged before the vehicle came to rest when that gear is not above ``g_rule``,
+    otherwise gear 1: in VECTO 3.0.1's UrbanDelivery and RegionalDelivery traces of its 12 t truck (rule gear
+    2) every launch after a stop reached in gear 2 is in gear 2, every launch after a stop reached from gear
+    3, 4 or 5 (clutch open for the last metres) or in gear 1 is in gear 1 (31 of 31 launches).  The manual
+    (*Gearbox: Start Gear*) describes the rule only, which current VECTO applies at every launch.
+    """
+    if not launched:
+        return g_rule
+    if 0 < g_drive <= g_rule:
+        return g_drive
     return 1
 
 
@@ -1030,6 +1079,19 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
                 if a < a_need and a_need < 0.0:
                     a = a_need
                     action = A_DECELERATE
+                    if par[P_LAC_MODEL] > 0.5 and a_need > par[P_LAC_DEC]:
+                        # below the fixed-deceleration curve into the lower target (the vehicle lost more
+                        # speed, e.g. rolling freely on a climb during a gear shift): the driver drives
+                        # back onto the curve instead of creeping towards the point at a_need
+                        a_c = fixed_deceleration_curve_acceleration(v1, dt, d_k, drops[lac_k, 1],
+                                                                    par[P_LAC_DEC])
+                        if a_c > acc_max:
+                            a_c = acc_max
+                        if a_c > a_allow:
+                            a_c = a_allow
+                        if a_c > a:
+                            a = a_c
+                            action = A_ACCELERATE if a_c > 1e-3 else A_DECELERATE
         if v1 + a * dt < drops[lac_k, 1] and a < a_des:
             coasting = False  # coasting would fall below the lower target: drive at the lower target instead
         else:
@@ -1288,6 +1350,8 @@ def run_kernel(pt, sh, road, out):
     stall_count = 0
     a_last = 0.0
     t_clutch_open = -BIG
+    g_drive = 0           # last drive gear engaged while moving (VECTO 3.0.1 launch gear)
+    launched = False
 
     while True:
         if n >= cap:
@@ -1296,6 +1360,8 @@ def run_kernel(pt, sh, road, out):
             seg += 1
         while dptr < ndrop and drops[dptr, 0] <= s + 1e-9:
             dptr += 1
+        if gear > 0 and v > 0.0:
+            g_drive = gear
         grad = cyc[seg, 5]
         vt_seg = cyc[seg, 1]
         # road angle averaged over the distance this step is expected to cover (segment boundaries inside a
@@ -1345,9 +1411,12 @@ def run_kernel(pt, sh, road, out):
             if s >= s_end - 1e-6:
                 break
             g_start = start_gear(sinb, cosb, pt, sh)
+            if par[P_START_MODEL] > 0.5:
+                g_start = launch_gear(g_start, g_drive, launched)
             if gear == 0 or ti_rem > 0.0 or gear > g_start:
                 # (re)launch: also after the vehicle came to rest on the road in a drive gear
                 gear = g_start
+                launched = True
                 ti_rem = 0.0
                 eco = False
                 # engaging the start gear counts as a gear change for the shift timers

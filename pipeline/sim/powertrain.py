@@ -24,6 +24,9 @@ from . import kernel as K
 RETARDER_TYPES = {"none": 0.0, "primary": 1.0, "secondary": 2.0}
 OVERSPEED_MODES = {"off": 0.0, "overspeed": 1.0, "eco-roll": 2.0}
 LAC_MODELS = {"decision-factor": 0.0, "fixed-deceleration": 1.0}
+#: Launch-gear semantics (``shift.start_gear_model``): the start-gear rule at every launch (current VECTO) or
+#: VECTO 3.0.1's launch gear (:func:`pipeline.sim.kernel.launch_gear`).
+START_GEAR_MODELS = {"vecto": 0.0, "vecto-3.0.1": 1.0}
 #: Bisection steps that locate a gear-shift decision inside a time step (resolution dt / 2**n); this makes
 #: shift instants - and so fuel - nearly independent of the step size.
 SHIFT_EVENT_BISECTIONS = 4
@@ -211,6 +214,7 @@ def build_setup(vehicle: Mapping, engine: Mapping, gearbox: Mapping, full_load, 
     par[K.P_START_RESERVE] = shift.start_torque_reserve
     par[K.P_START_SPEED] = shift.start_speed_m_per_s
     par[K.P_START_ACC] = shift.start_acceleration_m_per_s2
+    par[K.P_START_MODEL] = START_GEAR_MODELS[shift.start_gear_model]
     par[K.P_MIN_SHIFT] = shift.min_time_between_shifts_s
     par[K.P_LAC_ON] = 1.0 if driver.lac_enabled else 0.0
     par[K.P_LAC_FACTOR] = driver.lac_preview_factor

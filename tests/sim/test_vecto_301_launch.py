@@ -29,9 +29,17 @@ RUNS = {  # mission: (.vmod file, .v3.vsum job id of the reference-load run)
 LAUNCH_TO_KMH = 30.0
 
 # named tolerances (measured differences to VECTO 3.0.1 and their reasons in docs/validation.md)
-TOL_LAUNCH_MEDIAN = 0.10   # median 0-30 km/h launch time, relative
-TOL_CYCLE_TIME = 0.02      # total cycle time, relative
-TOL_FC_MAP = 0.03          # FC-Map [g/km] (fuel map, before WHTC correction), relative
+TOL_LAUNCH_MEDIAN = 0.03   # median 0-30 km/h launch time, relative (measured +1.5 % / -0.2 %)
+TOL_CYCLE_TIME = 0.01      # total cycle time, relative (measured +0.73 % / +0.01 %)
+TOL_FC_MAP = 0.02          # FC-Map [g/km] (fuel map, before WHTC correction), relative (+1.61 % / +0.11 %)
+#: launches reaching 30 km/h whose first gear differs from VECTO 3.0.1's (measured 2 of 16 / 1 of 4: stops
+#: VECTO 3.0.1 reached in gear 2 after re-engaging it while braking from gear 4, which the simulation reaches
+#: with the clutch open)
+MAX_LAUNCH_GEAR_DIFFERENCES = {"UrbanDelivery": 2, "RegionalDelivery": 1}
+#: UrbanDelivery's stop at 17.16 km after the 6.1 % climb: time from 17.10 km to the stop, ours minus VECTO's
+#: (measured +5.5 s; VECTO 3.0.1's last step skips the last 4.8 m; before the fixed-deceleration curve the
+#: simulation crept the last 6 m at 1.5-2 km/h, +25 s)
+TOL_CLIMB_STOP_S = 7.0
 
 
 def launch_times(t_start, dt, v1_kmh, v2_kmh, gear, v_to=LAUNCH_TO_KMH, v_rest=0.05):
@@ -115,6 +123,26 @@ def test_launch_time_median_against_vecto_301(results, mission):
     assert abs(med_o / med_v - 1.0) < TOL_LAUNCH_MEDIAN, (med_o, med_v)
     # every launch starts in gear 1 or 2 and shifts up through the next gears, as VECTO's
     assert {g[0] for _, g in ours} <= {1, 2} and {g[0] for _, g in theirs} <= {1, 2}
+    # VECTO 3.0.1's launch gears (shift.start_gear_model vecto-3.0.1): the first launch by the start-gear
+    # rule, the others from the gear the vehicle came to rest in
+    assert ours[0][1][0] == theirs[0][1][0] == 2
+    differ = sum(o[1][0] != t[1][0] for o, t in zip(ours, theirs))
+    assert differ <= MAX_LAUNCH_GEAR_DIFFERENCES[mission], ([g[0] for _, g in ours], [g[0] for _, g in theirs])
+
+
+def test_stop_after_the_climb_against_vecto_301(results):
+    # VECTO 3.0.1 reaches the stop at 17.16 km on the 6.1 % climb at its fixed deceleration; the simulation
+    # must not creep towards it (fixed-deceleration curve, pipeline.sim.kernel)
+    vmod = pd.read_csv(JOB / "Results v3" / RUNS["UrbanDelivery"][0])
+    d = vmod["dist [m]"].to_numpy()
+    t_end = (vmod["time [s]"] + vmod["dt [s]"] / 2).to_numpy()
+    i_stop = int(np.argmax((d >= 17160.0 - 1e-6) & (vmod["v_act [km/h]"].to_numpy() == 0.0)))
+    t_vecto = t_end[i_stop - 1] - np.interp(17100.0, d, t_end)
+    st = results["UrbanDelivery"].steps
+    te = st[:, 0] + st[:, 1]
+    j = int(np.argmax((st[:, 3] >= 17160.0 - 0.5) & (st[:, 5] <= 1e-6)))
+    t_ours = te[j] - np.interp(17100.0, st[:, 3], te)
+    assert 0.0 < t_ours - t_vecto < TOL_CLIMB_STOP_S, (t_ours, t_vecto)
 
 
 @pytest.mark.parametrize("mission", list(RUNS))
