@@ -65,7 +65,8 @@ def copy_project(dst: Path) -> Path:
 def studies(tmp_path_factory, example_run):
     base = tmp_path_factory.mktemp("portable")
     project = copy_project(base / "project-a")
-    run(["snakemake", "--cores", "2"], cwd=project)
+    # the example fleet too, as the shared example run does (its dataset and report must move as well)
+    run(["snakemake", "--cores", "2", "--config", "fleets=[tractor-4x2-options]"], cwd=project)
     b_inputs, b_results = base / "lab-b" / "raw", base / "elsewhere" / "out-b"
     shutil.copytree(example_run[0], b_inputs)
     shutil.copytree(example_run[1], b_results, symlinks=True)
@@ -105,7 +106,7 @@ def test_recorded_paths_are_relative_to_the_roots(studies):
 def test_copied_project_with_its_results_has_nothing_to_do(studies):
     moved = studies["base"] / "moved" / "deeper" / "project-a"
     shutil.copytree(studies["project"], moved, symlinks=True)  # copy2: modification times kept
-    proc = run(["snakemake", "-n", "--cores", "2"], cwd=moved)
+    proc = run(["snakemake", "-n", "--cores", "2", "--config", "fleets=[tractor-4x2-options]"], cwd=moved)
     out = proc.stdout + proc.stderr
     assert "Nothing to be done" in out, out
 

@@ -118,6 +118,7 @@ def test_touching_whtc_reruns_only_whtc_and_dependents(example_run):
     inputs, _, cfg, _ = example_run
     engine = sorted(p.name for p in (inputs / "engines").iterdir())[0]
     whtc = inputs / "engines" / engine / "whtc.csv"
+    original = whtc.read_bytes()
     # a bare touch (same bytes): Snakemake >= 9 compares checksums and reruns nothing
     os.utime(whtc)
     proc = snakemake("-n", "--cores", "2", "--config", *cfg)
@@ -134,7 +135,10 @@ def test_touching_whtc_reruns_only_whtc_and_dependents(example_run):
     # everything downstream of the mission factors follows
     assert "simulate_batch" in rules
     assert "declare_and_report" in rules
-    snakemake("--cores", "2", "--config", *cfg)  # bring results up to date again
+    # the original bytes back (newer, but with the checksum the artifacts recorded): nothing to do again
+    whtc.write_bytes(original)
+    proc = snakemake("-n", "--cores", "2", "--config", *cfg)
+    assert "Nothing to be done" in proc.stdout + proc.stderr, planned_rules(proc)
 
 
 def test_editing_a_physics_module_reruns_its_rules(example_run):

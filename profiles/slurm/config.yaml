@@ -57,8 +57,7 @@ set-resources:
   declared_whtc_correction: *lab
   derive_variant: *lab
   write_declaration_weights: *lab
-  write_declaration: *lab
-  render_report: &report
+  declare_and_report: &report
     runtime: 15
     mem_mb: 1500
   compare_variants: *report
@@ -87,8 +86,7 @@ groups:
   declared_whtc_correction: lab
   derive_variant: lab
   write_declaration_weights: lab
-  write_declaration: report
-  render_report: report
+  declare_and_report: report
   compare_variants: report
 group-components:
   lab: 50
