@@ -130,10 +130,14 @@ def module_source_hash(modules: Iterable[str]) -> str:
     Used as the ``code_hash`` of an artifact; the Snakemake rules also list the same module files as
     inputs, so editing a physics module reruns exactly the rules that import it.
     """
+    import importlib.util
+
     h = hashlib.sha256()
     for name in sorted(set(modules)):
-        mod = importlib.import_module(name)
-        src = Path(mod.__file__)
+        spec = importlib.util.find_spec(name)  # the module's file, without running the module
+        if spec is None or not spec.origin:
+            raise ModuleNotFoundError(f"no source file for module {name}")
+        src = Path(spec.origin)
         h.update(name.encode())
         h.update(src.read_bytes())
     return h.hexdigest()

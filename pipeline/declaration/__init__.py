@@ -13,13 +13,34 @@ data the functions here decide, as the method fixes them:
 
 See ``docs/declaration-mode.md``.
 """
-from .auxiliaries import (AuxiliaryPowers, ElectricSystemPower, alternator_efficiency, auxiliary_powers,
-                          electric_system_power, fan_power_w, hvac_power_w, pneumatic_system_power_w,
-                          pto_transmission_power_w, steering_pump_power_w)
-from .groups import (MISSION_CYCLES, MissionProfileWeights, MissionSpec, VehicleGroup, cross_wind_coefficients,
-                     mission_profile_weights, vehicle_group, weighting_group)
-from .loadings import Loading, StandardUnit, mission_loadings, payload_from_table, standard_units
-from .tables import DEFAULT_VERSION, MISSIONS, VERSIONS, data_root, table_path
+import importlib
+
+#: Public name -> submodule defining it.  Imported on first use (PEP 562), so that naming a submodule - a
+#: rule's code hash, ``pipeline.declaration.expand`` for an engineering vehicle - loads neither pandas nor
+#: pandera.
+_SOURCES = {
+    "auxiliaries": ("AuxiliaryPowers", "ElectricSystemPower", "alternator_efficiency", "auxiliary_powers",
+                    "electric_system_power", "fan_power_w", "hvac_power_w", "pneumatic_system_power_w",
+                    "pto_transmission_power_w", "steering_pump_power_w"),
+    "groups": ("MISSION_CYCLES", "MissionProfileWeights", "MissionSpec", "VehicleGroup", "cross_wind_coefficients",
+               "mission_profile_weights", "vehicle_group", "weighting_group"),
+    "loadings": ("Loading", "StandardUnit", "mission_loadings", "payload_from_table", "standard_units"),
+    "tables": ("DEFAULT_VERSION", "MISSIONS", "VERSIONS", "data_root", "table_path"),
+}
+_MODULE_OF = {name: mod for mod, names in _SOURCES.items() for name in names}
+
+
+def __getattr__(name: str):
+    if name in _MODULE_OF:
+        value = getattr(importlib.import_module(f"{__name__}.{_MODULE_OF[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_MODULE_OF))
+
 
 __all__ = [
     "AuxiliaryPowers", "DEFAULT_VERSION", "ElectricSystemPower", "Loading", "MISSIONS", "MISSION_CYCLES",
