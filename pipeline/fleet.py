@@ -272,8 +272,9 @@ def simulation_inputs(spec: Mapping[str, Any], results: str, inputs: str) -> dic
     """Lab artifacts (and component files) the simulation of a vehicle reads, role -> file.
 
     ``fuel_map``, ``full_load``, ``whtc_by_mission`` of its engine, ``loss_map`` of its gearbox, with an
-    alternator its ``alternator_map`` (and ``alternator_yaml`` when the alternator folder has one), and
-    ``cycle_<id>`` for each mission cycle: the files the lab rules write below ``results``.
+    alternator its ``alternator_map`` (and ``alternator_yaml`` when the alternator folder has one), with a WHR
+    unit its ``whr_map`` and the engine's ``exhaust_map``, and ``cycle_<id>`` for each mission cycle: the files
+    the lab rules write below ``results``.
     """
     eng, gbx = spec.get("engine"), spec.get("gearbox")
     files = {
@@ -288,6 +289,11 @@ def simulation_inputs(spec: Mapping[str, Any], results: str, inputs: str) -> dic
         drive = Path(inputs) / "alternators" / alt / "alternator.yaml"
         if drive.exists():
             files["alternator_yaml"] = str(drive)
+    whr = spec.get("whr")
+    whr = whr.get("unit") if isinstance(whr, Mapping) else whr
+    if whr:
+        files["whr_map"] = f"{results}/whr/{whr}/whr_map.parquet"
+        files["exhaust_map"] = f"{results}/engines/{eng}/exhaust_map.parquet"
     if spec.get("mode") == "declaration":  # the method fixes the cycles (rules/declaration.smk ingests them)
         from .declaration.expand import expand_declaration
 

@@ -287,10 +287,10 @@ def _vehicle_checks(data: dict, path: str, node) -> list[Violation]:
                                         f"({limit:g} kg)", column=f"loadings.{name}",
                         value=f"{masses[0]:g} + {masses[1]:g} + {payload:g} = {total:g} kg"
                               f"{_line_note(node, ['loadings', name])}"))
-    if isinstance(data.get("whr"), dict):
+    if isinstance(data.get("whr"), (dict, str)):
         from ..models.whr_mission import declaration_violations
 
-        out += declaration_violations(data["whr"], path, lambda parts: _node_line(node, parts))
+        out += declaration_violations(data["whr"], path, lambda parts: _node_line(node, parts), vehicle=data)
     out += _component_checks(data, path, node)
     missions = data.get("missions")
     if isinstance(missions, list):

@@ -133,16 +133,21 @@ def whr_unit_id(value: Any) -> Any:
     return value
 
 
-def declaration_violations(value: Any, path: str, line_of=None) -> list[Violation]:
+def declaration_violations(value: Any, path: str, line_of=None, vehicle: Mapping | None = None) -> list[Violation]:
     """Rules of the ``whr`` block the JSON Schema does not express (all at once).
 
-    * a thermoelectric generator delivers electrical power only (it has no shaft, seed §4.2.3).
+    * a thermoelectric generator delivers electrical power only (it has no shaft, seed §4.2.3);
+    * a unit delivering electrical power feeds the vehicle's electrical system, so the vehicle (``vehicle``,
+      when given) declares an ``electrical-system`` component (``components:``) whose alternator it relieves
+      and whose battery it charges (seed §4.2.2, §4.3.4).
 
     Ranges and types are the schema's (``schemas/vehicle.schema.yaml``, ``whr``); whether the unit folder and
     the engine's exhaust map exist is checked with the study (:func:`pipeline.workflow.check_vehicle_refs`).
     ``line_of(parts)`` may give the YAML line of a key path for the message.
     """
     out: list[Violation] = []
+    if isinstance(value, str):
+        value = {"unit": value, "kind": "orc"}   # the id alone (schema)
     if not isinstance(value, Mapping):
         return out
     kind, delivery = value.get("kind"), value.get("delivery")
@@ -152,6 +157,16 @@ def declaration_violations(value: Any, path: str, line_of=None) -> list[Violatio
             file=str(path), rule="a thermoelectric generator (kind teg) delivers into the electrical system "
                                  "(delivery electrical; it has no shaft, seed §4.2.3)",
             column="whr.delivery", value=f"kind {kind}, delivery {delivery}" + (f" (line {line})" if line else "")))
+    effective = delivery or DEFAULT_DELIVERY.get(kind)
+    if vehicle is not None and effective == "electrical":
+        comps = vehicle.get("components") or []
+        if not any(isinstance(c, Mapping) and c.get("type") == "electrical-system" for c in comps):
+            line = line_of(["whr"]) if line_of else None
+            out.append(Violation(
+                file=str(path), rule="a WHR unit delivering electrical power feeds an electrical-system component "
+                                     "(components: - type: electrical-system), whose alternator it relieves",
+                column="whr.delivery", value=f"kind {kind}, delivery {effective}, no electrical-system component"
+                                             + (f" (line {line})" if line else "")))
     return out
 
 

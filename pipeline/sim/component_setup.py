@@ -58,12 +58,14 @@ class ComponentInfo:
 
 @dataclass
 class ComponentSet:
-    """The component arrays of the loop and what they mean."""
+    """The component arrays of the loop and what they mean; ``whr`` is the WHR unit's table tuple
+    (:class:`pipeline.models.whr_mission.WhrTables`, the null tables when the vehicle has no unit)."""
 
     cpar: np.ndarray
     ctab: np.ndarray
     cst: np.ndarray
     infos: list[ComponentInfo] = field(default_factory=list)
+    whr: tuple = field(default_factory=lambda: _null_whr())
 
     @property
     def n_columns(self) -> int:
@@ -78,11 +80,43 @@ class ComponentSet:
                 cst[k, 0] = soc
                 info = ComponentInfo(**{**info.__dict__, "soc_initial": soc})
             infos.append(info)
-        return ComponentSet(self.cpar, self.ctab, cst, infos)
+        return ComponentSet(self.cpar, self.ctab, cst, infos, self.whr)
+
+
+_NULL_WHR: list = []
+
+
+def _null_whr():
+    """The null WHR tables (built once per process; the loop never changes them)."""
+    if not _NULL_WHR:
+        from ..models.whr_mission import null_whr_tables
+
+        _NULL_WHR.append(null_whr_tables())
+    return _NULL_WHR[0]
 
 
 def empty_components() -> ComponentSet:
     return ComponentSet(np.zeros((0, CM.N_CPAR)), np.zeros(1), np.zeros((0, CM.N_STATE)), [])
+
+
+def _whr_row(declaration, tables, col0: int) -> tuple[np.ndarray, np.ndarray, ComponentInfo]:
+    """Parameter row, initial state and info of the WHR unit (:func:`pipeline.sim.whr_step.whr_component_step`).
+
+    Initial inlet temperature: the declared ``exhaust_line.initial_temperature_c``, else the steady state of the
+    mission's first step (state ``<= 0``); no power in the first step."""
+    from . import whr_step as S
+
+    cp = np.zeros(CM.N_CPAR)
+    cp[CM.CP_KIND] = CM.KIND_WHR
+    cp[CM.CP_COL] = col0
+    cp[CM.CP_NOUT] = len(S.WHR_OUTPUTS)
+    st = np.zeros(CM.N_STATE)
+    st[0] = float(tables.par[S.WP_T_INIT])
+    cols = ["p_whr_crank_kw", "whr_power_kw", "whr_electrical_power_kw", "exhaust_line_temperature_c",
+            "exhaust_temperature_ss_c"]
+    info = ComponentInfo("whr", "whr", cols, {c: ("°C" if c.endswith("_c") else "kW") for c in cols},
+                         declaration.as_record(), col0)
+    return cp, st, info
 
 
 def consumer_demand_w(spec: Mapping, mission_profile: str) -> float:
@@ -192,7 +226,8 @@ def _electrical_row(spec: Mapping, tables: _Tables, demand_w: float, alternator_
 
 
 def build_components(vehicle: Mapping, mission_profile: str, engine_electric_power_w: float = 0.0,
-                     alternator_map=None, alternator: Mapping | None = None, first_column: int = 0) -> ComponentSet:
+                     alternator_map=None, alternator: Mapping | None = None, first_column: int = 0,
+                     whr_tables=None) -> ComponentSet:
     """The component arrays of a vehicle for one mission profile.
 
     The electrical system's demand is its consumer list and constant power for the mission profile minus the
@@ -201,10 +236,16 @@ def build_components(vehicle: Mapping, mission_profile: str, engine_electric_pow
     ratio, belt efficiency and an optional declared capacity ``max_current`` x ``regulated_voltage_v`` from
     ``alternator.yaml``); without a map the generic efficiency is used and the capacity is unlimited unless
     declared.  Components feeding the electrical bus are evaluated before the electrical system,
-    which balances the bus.
+    which balances the bus: the WHR unit (``whr:`` of the vehicle, with its tables ``whr_tables`` from
+    :func:`pipeline.models.whr_mission.load_whr_tables`) comes first.
     """
+    from ..models.whr_mission import whr_declaration
+
     specs = list(vehicle.get("components", []) or [])
-    if not specs:
+    decl = whr_declaration(vehicle)
+    if decl is not None and whr_tables is None:
+        raise ValueError("the vehicle declares a WHR unit (whr:) but no WHR tables were given")
+    if not specs and decl is None:
         return empty_components()
     alternator = dict(alternator or {})
     pulley = float(alternator.get("pulley_ratio") or DEFAULT_ALTERNATOR_PULLEY_RATIO)
@@ -213,6 +254,15 @@ def build_components(vehicle: Mapping, mission_profile: str, engine_electric_pow
     tables = _Tables()
     rows, states, infos = [], [], []
     col = first_column
+    if decl is not None:
+        if decl.delivery == "electrical" and not any(s.get("type") == "electrical-system" for s in specs):
+            raise ValueError("a WHR unit delivering into the electrical system needs an electrical-system "
+                             "component")
+        cp, st, info = _whr_row(decl, whr_tables, col)
+        rows.append(cp)
+        states.append(st)
+        infos.append(info)
+        col += len(info.columns)
     for i in order:
         spec = specs[i]
         if spec.get("type") == "electrical-system":
@@ -225,7 +275,8 @@ def build_components(vehicle: Mapping, mission_profile: str, engine_electric_pow
         states.append(st)
         infos.append(info)
         col += len(info.columns)
-    return ComponentSet(np.vstack(rows), tables.array(), np.vstack(states), infos)
+    return ComponentSet(np.vstack(rows), tables.array(), np.vstack(states), infos,
+                        whr_tables if decl is not None else _null_whr())
 
 
 def has_electrical_system(vehicle: Mapping) -> bool:
@@ -240,7 +291,14 @@ def component_frame_columns(infos: Sequence[ComponentInfo], steps: np.ndarray) -
             if c.endswith("_unused"):
                 continue
             v = steps[:, info.first_col + k]
-            out[c] = v * 100.0 if c == "soc_percent" else (v if c.startswith("i_") else v / 1e3)
+            if c == "soc_percent":
+                out[c] = v * 100.0
+            elif c.startswith("i_"):
+                out[c] = v
+            elif c.endswith("_c"):
+                out[c] = v - 273.15
+            else:
+                out[c] = v / 1e3
     return out
 
 
@@ -281,25 +339,50 @@ def electrical_results(info: ComponentInfo, cpar_row, ctab, steps: np.ndarray, d
     return res
 
 
-def electrical_closure(info: ComponentInfo, cpar_row, ctab, steps: np.ndarray, dt: np.ndarray) -> dict:
+def whr_bus_input_kwh(comps: ComponentSet, steps: np.ndarray) -> float:
+    """Electrical energy the WHR unit fed into the bus over a mission (0 without a unit). [kWh]"""
+    from .kernel import C_DT
+
+    dt = steps[:, C_DT]
+    return sum(float(np.sum(steps[:, i.first_col + 2] * dt)) / 3.6e6 for i in comps.infos if i.kind == "whr")
+
+
+def whr_results(info: ComponentInfo, steps: np.ndarray, dt: np.ndarray) -> dict:
+    """Summary values of the WHR unit over a mission: energy delivered in total, at the crankshaft and into the
+    electrical bus [kWh], mean power [kW] and time-mean exhaust-line (inlet) temperature [°C]."""
+    c0 = info.first_col
+    j2kwh = 1.0 / 3.6e6
+    e_tot = float(np.sum(steps[:, c0 + 1] * dt)) * j2kwh
+    t = float(dt.sum())
+    return {
+        "e_whr_kwh": e_tot,
+        "e_whr_mechanical_kwh": -float(np.sum(steps[:, c0] * dt)) * j2kwh,
+        "e_whr_electrical_kwh": float(np.sum(steps[:, c0 + 2] * dt)) * j2kwh,
+        "whr_power_mean_kw": e_tot * 3600.0 / t if t > 0 else 0.0,
+        "whr_inlet_temperature_mean_c": float(np.sum(steps[:, c0 + 3] * dt) / t) - 273.15 if t > 0 else np.nan,
+    }
+
+
+def electrical_closure(info: ComponentInfo, cpar_row, ctab, steps: np.ndarray, dt: np.ndarray,
+                       bus_in_kwh: float = 0.0) -> dict:
     """Energy chain of an electrical system, each term from its own source [kWh].
 
-    ``E_crank`` (the crank power the loop added to the engine torque, column ``C_PCOMP``) must equal
+    ``E_crank`` (the crank power of the electrical system, its first modal column) plus the energy other
+    components fed into the bus (``bus_in_kwh``: a WHR unit's generator) must equal
     ``E_consumers + E_curtailed + E_alternator_loss + E_battery_loss + dE_battery``: the consumers' energy
     supplied (demand x time - unsupplied), the alternator and belt losses (crank - electrical output), the
     battery's Eq. 12 losses and the energy stored in its cells, the latter from the SOC path
     (:func:`battery_energy_change_j`).
     """
-    from .kernel import C_PCOMP
-
     r = electrical_results(info, cpar_row, ctab, steps, dt)
     stem = column_name(info.name)
     j2kwh = 1.0 / 3.6e6
-    e_loop = float(np.sum(steps[:, C_PCOMP] * dt)) * j2kwh
+    e_loop = float(np.sum(steps[:, info.first_col] * dt)) * j2kwh
     e_cons = r[f"e_{stem}_demand_kwh"] - r[f"e_{stem}_unsupplied_kwh"]
     e_alt_loss = r[f"e_{stem}_kwh"] - r[f"e_{stem}_alternator_kwh"]
     e_stored = r.get(f"e_{stem}_battery_stored_kwh", 0.0)
     rhs = e_cons + r[f"e_{stem}_curtailed_kwh"] + e_alt_loss + r[f"e_{stem}_battery_loss_kwh"] + e_stored
-    return {"crank_kwh": e_loop, "consumers_kwh": e_cons, "alternator_and_belt_loss_kwh": e_alt_loss,
-            "battery_loss_kwh": r[f"e_{stem}_battery_loss_kwh"], "battery_stored_kwh": e_stored,
-            "curtailed_kwh": r[f"e_{stem}_curtailed_kwh"], "residual_kwh": e_loop - rhs}
+    return {"crank_kwh": e_loop, "whr_input_kwh": bus_in_kwh, "consumers_kwh": e_cons,
+            "alternator_and_belt_loss_kwh": e_alt_loss, "battery_loss_kwh": r[f"e_{stem}_battery_loss_kwh"],
+            "battery_stored_kwh": e_stored, "curtailed_kwh": r[f"e_{stem}_curtailed_kwh"],
+            "residual_kwh": e_loop + bus_in_kwh - rhs}

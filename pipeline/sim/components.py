@@ -36,13 +36,19 @@ function here, add a branch to :func:`component_step`, and write the Python side
 and initial state and names its modal columns (``pipeline/sim/component_setup.py``).  The loop's signature
 (``pipeline.sim.aot.ENTRY_ARGS``) does not change.
 
-This module imports only ``math`` and :mod:`pipeline.sim.jit` (``setup.py`` compiles it with the loop).
+The waste heat recovery unit (``KIND_WHR``) is a component whose step function lives in
+:mod:`pipeline.sim.whr_step`; its tables travel in the loop's ``pt`` group as one tuple (``PT_WHR``), handed to
+every step function as ``whr``.
+
+This module imports only ``math``, :mod:`pipeline.sim.jit` and :mod:`pipeline.sim.whr_step` (``setup.py``
+compiles them with the loop).
 """
 from __future__ import annotations
 
 import math
 
 from .jit import jit
+from .whr_step import whr_component_step
 
 # --- common parameter columns ----------------------------------------------------------------------------
 CP_KIND = 0       # component kind (KIND_*)
@@ -56,6 +62,7 @@ N_OUT = 8         # outputs returned per component
 # --- kinds -----------------------------------------------------------------------------------------------
 KIND_NONE = 0
 KIND_ELECTRICAL = 1
+KIND_WHR = 2      # waste heat recovery unit (pipeline.sim.whr_step.whr_component_step; tables in ``whr``)
 
 # --- operating point handed to every step function -------------------------------------------------------
 OP_FIELDS = ("dt_s", "vehicle_speed_m_per_s", "acceleration_m_per_s2", "engine_speed_rad_per_s",
@@ -305,33 +312,36 @@ def electrical_step(cp, tab, st, op, bus):
 
 
 @jit
-def component_step(cp, tab, st, op, bus):
-    """Dispatch one component's step function by its kind (``CP_KIND``); an unknown kind does nothing."""
+def component_step(cp, tab, st, whr, op, bus):
+    """Dispatch one component's step function by its kind (``CP_KIND``); an unknown kind does nothing.
+    ``whr`` is the WHR unit's table tuple (:mod:`pipeline.sim.whr_step`; the null tables without a unit)."""
     kind = int(cp[CP_KIND])
     if kind == KIND_ELECTRICAL:
         return electrical_step(cp, tab, st, op, bus)
+    if kind == KIND_WHR:
+        return whr_component_step(st, op, whr)
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     return 0.0, 0.0, zero, (st[0], st[1], st[2], st[3])
 
 
 @jit
-def components_power(cpar, ctab, cst, op):
+def components_power(cpar, ctab, cst, whr, op):
     """Total crankshaft power [W] of all components at operating point ``op`` (their state unchanged)."""
     p = 0.0
     bus = 0.0
     for i in range(cpar.shape[0]):
-        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], op, bus)
+        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
         p += pc
         bus += pb
     return p
 
 
 @jit
-def components_advance(cpar, ctab, cst, op, row):
+def components_advance(cpar, ctab, cst, whr, op, row):
     """Accept a step: every component's new state into ``cst`` and its outputs into the step row ``row``."""
     bus = 0.0
     for i in range(cpar.shape[0]):
-        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], op, bus)
+        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
         bus += pb
         c0 = int(cpar[i, CP_COL])
         for k in range(int(cpar[i, CP_NOUT])):

@@ -28,7 +28,8 @@ CODE_MODULES = (
     "pipeline.models.full_load", "pipeline.models.gearbox_loss", "pipeline.models.alternator",
     "pipeline.declaration.expand", "pipeline.declaration.groups", "pipeline.declaration.loadings",
     "pipeline.declaration.auxiliaries", "pipeline.declaration.tables",
-    "pipeline.sim.components", "pipeline.sim.component_setup",
+    "pipeline.sim.components", "pipeline.sim.component_setup", "pipeline.sim.whr_step", "pipeline.sim.lookup",
+    "pipeline.models.whr_mission", "pipeline.models.whr", "pipeline.models.thermo",
 )
 
 
@@ -74,7 +75,7 @@ def mission_setup(inputs: VehicleInputs, spec: RunSpec, time_step_s: float | Non
     setup = build_setup(inputs.vehicle, inputs.engine, inputs.gearbox, inputs.full_load, inputs.loss_maps, auxs,
                         spec.loading, time_step_s, source=inputs.paths.get("vehicle", "vehicle"))
     setup.components = build_components(inputs.vehicle, spec.mission_profile, p_el, inputs.alternator_map,
-                                        inputs.alternator, N_COL)
+                                        inputs.alternator, N_COL, inputs.whr_tables)
     return setup
 
 

@@ -6,6 +6,7 @@ missions in ``whtc_by_mission.parquet``, missing cycles, unknown loadings ...).
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -39,6 +40,8 @@ class VehicleInputs:
     alternator: dict = field(default_factory=dict)
     alternator_speeds_rpm: np.ndarray | None = None
     paths: dict = field(default_factory=dict)
+    #: the WHR unit's tables (:class:`pipeline.models.whr_mission.WhrTables`) when the vehicle declares one
+    whr_tables: object | None = None
     #: declaration mode: the plan of :func:`pipeline.declaration.expand.expand_declaration` (its runs carry
     #: their own vehicle settings; ``vehicle`` is then the plan's combined engineering view)
     declaration: object | None = None
@@ -57,7 +60,8 @@ class VehicleInputs:
 
 def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_path, whtc_by_mission_path,
                         cycle_paths: Mapping[str, str], alternator_map_path=None, alternator_yaml_path=None,
-                        vehicle: dict | None = None, cache: dict | None = None) -> VehicleInputs:
+                        vehicle: dict | None = None, cache: dict | None = None, whr_map_path=None,
+                        exhaust_map_path=None) -> VehicleInputs:
     """Read and cross-check all inputs of one vehicle (all violations at once).
 
     ``cache`` (a dict the caller keeps) holds what was read, by file, for the next vehicle of a batch: the lab
@@ -147,6 +151,21 @@ def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_pa
         # validated by its schema; keys the file leaves out keep the auxiliaries model's defaults
         alt_meta.update(cached("alternator_yaml", alternator_yaml_path,
                                lambda p: read_alternator_yaml(p, fill_defaults=False)))
+    whr_tables = None
+    from ..models.whr_mission import load_whr_tables, whr_declaration
+
+    decl = whr_declaration(veh)
+    if decl is not None:
+        if not whr_map_path or not exhaust_map_path:
+            c.add(str(vehicle_path), "a vehicle with a WHR unit (whr:) is simulated with its whr_map.parquet and "
+                                     "the engine's exhaust_map.parquet", column="whr")
+            c.raise_if_any("simulate")
+        try:
+            whr_tables = cached(("whr", json.dumps(decl.as_record(), sort_keys=True)), f"{whr_map_path}|{exhaust_map_path}",
+                                lambda _: load_whr_tables(exhaust_map_path, whr_map_path, decl))
+        except ValueError as exc:
+            c.add(str(exhaust_map_path), str(exc), column="whr")
+            c.raise_if_any("simulate")
     paths = {"vehicle": vehicle_path, "fuel_map": fuel_map_path, "full_load": full_load_path,
              "loss_map": loss_map_path, "whtc_by_mission": whtc_by_mission_path}
     paths.update({f"cycle_{k}": v for k, v in cycle_paths.items()})
@@ -154,5 +173,8 @@ def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_pa
         paths["alternator_map"] = alternator_map_path
     if alternator_yaml_path:
         paths["alternator_yaml"] = alternator_yaml_path
+    if whr_tables is not None:
+        paths["whr_map"] = whr_map_path
+        paths["exhaust_map"] = exhaust_map_path
     return VehicleInputs(veh, engine, gearbox, full_load, fuel_map, loss_maps, whtc, cycles, alt_map, alt_meta,
-                         alt_speeds, {k: str(v) for k, v in paths.items() if v is not None}, plan)
+                         alt_speeds, {k: str(v) for k, v in paths.items() if v is not None}, plan, whr_tables)

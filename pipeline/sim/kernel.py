@@ -22,6 +22,7 @@ import math
 
 from .components import components_advance, components_power
 from .jit import jit
+from .lookup import bracket as _bracket
 
 # --- groups of arrays handed to the loop (tuples; numba passes them as one argument) ---------------------
 # pt, the powertrain: scalar parameters, CdA over speed, full load, auxiliaries over engine speed, gears
@@ -40,6 +41,8 @@ PT_RET = 9
 PT_CPAR = 10
 PT_CTAB = 11
 PT_CST = 12
+# ... and the waste heat recovery unit's tables (pipeline.sim.whr_step, a tuple of arrays; null tables without one)
+PT_WHR = 13
 # sh, the shift polygons: downshift lines (gear, point, torque/speed), their point counts, upshift lines, counts
 SH_PD = 0
 SH_PDN = 1
@@ -210,24 +213,6 @@ def full_load_at(w, fl):
     f = (w - fl[lo, 0]) / (fl[hi, 0] - fl[lo, 0])
     return (fl[lo, 1] + (fl[hi, 1] - fl[lo, 1]) * f, fl[lo, 2] + (fl[hi, 2] - fl[lo, 2]) * f,
             fl[lo, 3] + (fl[hi, 3] - fl[lo, 3]) * f)
-
-
-@jit
-def _bracket(row, n, x):
-    """Index ``i`` and fraction ``f`` of ``x`` in the sorted first ``n`` entries of ``row`` (clamped)."""
-    if n < 2 or x <= row[0]:
-        return 0, 0.0
-    if x >= row[n - 1]:
-        return n - 2, 1.0
-    lo = 0
-    hi = n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if row[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    return lo, (x - row[lo]) / (row[hi] - row[lo])
 
 
 @jit
@@ -440,7 +425,7 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     p_aux_all = p_aux
     if pt[PT_CPAR].shape[0] > 0:
         op = (dt, vavg, (v2 - v1) / dt, w_e, t_gin, 1.0, 1.0, math.nan)
-        p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], op)
+        p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], pt[PT_WHR], op)
         p_aux_all = p_aux + p_comp
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
     t_fc = t_gin + p_aux_all / w_e + t_ine
@@ -714,7 +699,7 @@ def components_update(pt, out, n):
     row = out[n]
     op = (row[C_DT], 0.5 * (row[C_V1] + row[C_V2]), row[C_A], 0.5 * (row[C_WE1] + row[C_WE2]), row[C_TOUT],
           row[C_ENG_ON], 1.0 if row[C_GEAR] > 0.5 else 0.0, row[C_TFC])
-    components_advance(cpar, pt[PT_CTAB], pt[PT_CST], op, row)
+    components_advance(cpar, pt[PT_CTAB], pt[PT_CST], pt[PT_WHR], op, row)
 
 
 @jit
@@ -737,7 +722,7 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
     p_aux_all = p_aux
     if pt[PT_CPAR].shape[0] > 0:
         op = (dt, 0.5 * (v1 + v2), (v2 - v1) / dt, w_e, 0.0, 1.0, 0.0, math.nan)
-        p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], op)
+        p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], pt[PT_WHR], op)
         p_aux_all = p_aux + p_comp
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
     t_fc = p_aux_all / w_e + t_ine

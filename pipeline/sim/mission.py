@@ -72,7 +72,7 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle, components=None) -> n
     n_col = K.N_COL + comps.n_columns
     for _ in range(6):
         out = np.zeros((cap, n_col)) if comps.n_columns else np.empty((cap, n_col))
-        pt = pt[:K.PT_CST] + (comps.cst.copy(),)   # the state is updated in place: a fresh copy per run
+        pt = pt[:K.PT_CST] + (comps.cst.copy(), pt[K.PT_WHR])   # state updated in place: a fresh copy per run
         n, status, s_at = run_kernel(pt, sh, road, out)
         if status == K.S_CAPACITY:
             cap *= 2
@@ -100,7 +100,7 @@ def kernel_groups(setup: SimulationSetup, cycle: PreparedCycle, par: np.ndarray,
     c = np.ascontiguousarray
     pt = tuple(c(a, dtype=float) for a in (par, setup.cda, setup.fl, setup.aux, setup.gears, setup.lm_w,
                                            setup.lm_t, setup.lm_l, setup.lm_n, setup.ret, comps.cpar, comps.ctab,
-                                           comps.cst))
+                                           comps.cst)) + (tuple(c(a, dtype=float) for a in comps.whr),)
     sh = tuple(c(a, dtype=float) for a in (setup.pd, setup.pdn, setup.pu, setup.pun))
     road = tuple(c(a, dtype=float) for a in (cycle.segments, cycle.stops, cycle.drops, setup.acc, setup.brk,
                                              setup.dfv, setup.dfd))
@@ -538,13 +538,15 @@ def component_summary(comps, steps, fuel_gh, k_line, engine_on, iterations) -> t
     motoring no fuel is burnt).  ``fuel-correction`` always applies it; ``iterate`` repeats the mission from its
     end SOC first (:func:`_iterate_charge_balance`) and corrects only a remainder above the tolerance.
     """
-    from .component_setup import (SOC_BALANCE_TOLERANCE, column_name, electrical_results)
+    from .component_setup import SOC_BALANCE_TOLERANCE, column_name, electrical_results, whr_results
 
     out: dict = {}
     balance_g = 0.0
     e_off_j = 0.0
     dt = steps[:, K.C_DT]
     for k, info in enumerate(comps.infos):
+        if info.kind == "whr":
+            out.update(whr_results(info, steps, dt))
         if info.kind != "electrical-system":
             continue
         r = electrical_results(info, comps.cpar[k], comps.ctab, steps, dt)
@@ -584,8 +586,12 @@ def energy_closure_check(comps, steps, energies) -> dict:
     component, the energy its chain delivers and loses (electrical system: consumers, alternator and belt
     losses, battery losses, energy stored in the battery from its SOC path; :func:`pipeline.sim.component_setup.
     electrical_closure`).  Fails beyond :data:`ENERGY_CLOSURE_TOLERANCE` of the positive engine work, and when
-    the crank power the powertrain evaluation used differs from the components' own outputs."""
-    from .component_setup import electrical_closure
+    the crank power the powertrain evaluation used differs from the components' own outputs.
+
+    A WHR unit enters as the energy it delivers: at the crankshaft its (negative) crank energy, so that
+    wheel-side terms + losses + auxiliaries = engine work + WHR mechanical energy; into the electrical bus as
+    an input of the electrical system's chain (it relieves the alternator or charges the battery)."""
+    from .component_setup import electrical_closure, whr_bus_input_kwh
 
     dt = steps[:, K.C_DT]
     e_engine = energies["e_fcmap_pos_kwh"] + energies["e_fcmap_neg_kwh"]
@@ -593,13 +599,18 @@ def energy_closure_check(comps, steps, energies) -> dict:
     terms: dict = {}
     e_comp = 0.0
     e_own = 0.0
+    bus_in = whr_bus_input_kwh(comps, steps)
     for k, info in enumerate(comps.infos):
+        e_crank = float(np.sum(steps[:, info.first_col] * dt)) / 3.6e6
         if info.kind == "electrical-system":
-            cl = electrical_closure(info, comps.cpar[k], comps.ctab, steps, dt)
+            cl = electrical_closure(info, comps.cpar[k], comps.ctab, steps, dt, bus_in)
             terms[info.name] = cl
             e_comp += cl["consumers_kwh"] + cl["curtailed_kwh"] + cl["alternator_and_belt_loss_kwh"] + \
-                cl["battery_loss_kwh"] + cl["battery_stored_kwh"]
-        e_own += float(np.sum(steps[:, info.first_col] * dt)) / 3.6e6
+                cl["battery_loss_kwh"] + cl["battery_stored_kwh"] - cl["whr_input_kwh"]
+        elif info.kind == "whr":
+            terms[info.name] = {"crank_kwh": e_crank, "electrical_kwh": bus_in}
+            e_comp += e_crank
+        e_own += e_crank
     residual = e_engine - (e_mech + e_comp)
     pos = energies["e_fcmap_pos_kwh"]
     rel = abs(residual) / pos if pos > 0 else np.inf

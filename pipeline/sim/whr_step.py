@@ -22,8 +22,8 @@ crankshaft) sits in the exhaust line downstream of the after-treatment.  Per sim
   bench power P_bench(V̇_in, T_in) itself; times the declared delivery efficiency.
 
 Everything is plain floats and float64 arrays so that :func:`pipeline.sim.jit.jit` compiles it (and
-``NUMBA_DISABLE_JIT=1`` runs the same code as Python).  This module imports only :mod:`math` and
-:mod:`pipeline.sim.jit`, like the kernel, so the ahead-of-time build can load it without the package's other
+``NUMBA_DISABLE_JIT=1`` runs the same code as Python).  This module imports only :mod:`math`,
+:mod:`pipeline.sim.jit` and :mod:`pipeline.sim.lookup`, like the kernel, so the ahead-of-time build can load it without the package's other
 dependencies.  The tables are built outside the loop by :func:`pipeline.models.whr_mission.build_whr_tables`
 and travel as one tuple ``whr`` of arrays, indexed by the ``W_*`` constants below:
 
@@ -46,7 +46,7 @@ from __future__ import annotations
 import math
 
 from .jit import jit
-from .kernel import _bracket
+from .lookup import bracket as _bracket
 
 # --- members of the ``whr`` tuple ---------------------------------------------------------------------------
 W_PAR = 0
@@ -88,7 +88,7 @@ R_GAS = 8.314462618
 @jit
 def _cell(axis, x):
     """``(i, f)``: lower node index and fraction of ``x`` in ``axis`` (strictly increasing), clamped to [0, 1]
-    (the loop's own table search, :func:`pipeline.sim.kernel._bracket`)."""
+    (the loop's own table search, :func:`pipeline.sim.lookup.bracket`)."""
     return _bracket(axis, axis.shape[0], x)
 
 
@@ -345,3 +345,54 @@ def whr_trace(dt, w, t, engine_on, whr, out):
         out[k, 2] = temp_end
         temp = temp_end
     return temp
+
+
+# --- the unit as a component of the loop (pipeline.sim.components, kind KIND_WHR) -------------------------
+#: Modal outputs of the WHR component, in the order of its ``outs``.
+WHR_OUTPUTS = ("p_crank_w", "p_whr_w", "p_bus_w", "temperature_mean_k", "temperature_ss_k")
+
+
+@jit
+def whr_component_step(st, op, whr):
+    """The WHR unit as a component of the loop for one step (``docs/simulation.md``, *Waste heat recovery*).
+
+    State ``st``: ``st[0]`` inlet temperature at the start of the step [K] (``<= 0``: not yet known, the
+    steady state of the first accepted step, :func:`whr_initial_temperature`), ``st[1]`` the power the unit
+    delivers in this step [W], ``st[2]``, ``st[3]`` the mean and steady-state inlet temperatures of the
+    previous step [K].
+
+    The power of a step is the one :func:`whr_step` gave for the operating point of the step before (explicit
+    in time, like the components' state): the exhaust state follows from the engine torque of the fuel map,
+    which includes the unit's own power when it drives the crankshaft, and is only known once a step is
+    accepted (``OP_T_ENG``, NaN inside the powertrain evaluation).  So both calls of a step return the same
+    power and the full-load, motoring and brake solves see a fixed WHR power; at a steady operating point the
+    power is the map value of that point after the exhaust line's lag has settled.  With the engine off the
+    unit delivers nothing.
+
+    Delivery (``WP_DELIVERY``): into the electrical bus (ORC with generator, TEG: it relieves the alternator
+    or charges the battery, :func:`pipeline.sim.components.electrical_step`) or to the crankshaft (mechanical
+    expander or turbo-compound: negative crank power, lowering the engine torque demand).
+
+    Returns ``(p_crank_w, p_bus_w, outs, new_state)`` (the component step contract of
+    :mod:`pipeline.sim.components`); ``outs`` are :data:`WHR_OUTPUTS` (the mean and steady-state inlet
+    temperatures of the accepted step; the previous step's inside the powertrain evaluation).
+    """
+    par = whr[W_PAR]
+    p = st[1] if op[5] > 0.5 else 0.0
+    p_crank = 0.0
+    p_bus = 0.0
+    if par[WP_DELIVERY] > 0.5:
+        p_crank = -p
+    else:
+        p_bus = p
+    t_eng = op[7]
+    if t_eng != t_eng:   # NaN: powertrain evaluation, state unchanged
+        return p_crank, p_bus, (p_crank, p, p_bus, st[2], st[3], 0.0, 0.0, 0.0), (st[0], st[1], st[2], st[3])
+    w = op[3]
+    temp = st[0]
+    if temp <= 0.0:
+        temp = whr_initial_temperature(w, t_eng, whr)
+    p_next, temp_end, temp_mean = whr_step(w, t_eng, op[5], op[0], temp, whr)
+    temp_ss = whr_exhaust_state(w, t_eng, whr)[1] if op[5] > 0.5 else temp_mean
+    outs = (p_crank, p, p_bus, temp_mean, temp_ss, 0.0, 0.0, 0.0)
+    return p_crank, p_bus, outs, (temp_end, p_next, temp_mean, temp_ss)

@@ -114,7 +114,8 @@ def run_batch(a) -> int:
             cycles = {k[len("cycle_"):]: p for k, p in roles.items() if k.startswith("cycle_")}
             inputs = load_vehicle_inputs(v["path"], roles["fuel_map"], roles["full_load"], roles["loss_map"],
                                          roles["whtc_by_mission"], cycles, roles.get("alternator_map"),
-                                         roles.get("alternator_yaml"), vehicle=v["vehicle"], cache=cache)
+                                         roles.get("alternator_yaml"), vehicle=v["vehicle"], cache=cache,
+                                         whr_map_path=roles.get("whr_map"), exhaust_map_path=roles.get("exhaust_map"))
             inputs.whtc_by_mission, whtc_column = select_correction_factor(inputs.whtc_by_mission,
                                                                            a.whtc_correction_factor)
             _log(f"{RULE}: vehicle {i}/{len(vehicles)}: {v['id']}")

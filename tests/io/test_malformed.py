@@ -292,6 +292,11 @@ STAGE_CASES = [
     StageCase("whr_teg_mechanical", "simulate", "vehicle_whr_teg_mechanical.yaml", None,
               (E("vehicle_whr_teg_mechanical.yaml", "a thermoelectric generator (kind teg) delivers into the "
                  "electrical system", None, "whr.delivery", "kind teg, delivery mechanical (line 53)"),)),
+    StageCase("whr_electrical_without_electrical_system", "simulate",
+              "vehicle_whr_electrical_without_electrical_system.yaml", None,
+              (E("vehicle_whr_electrical_without_electrical_system.yaml", "a WHR unit delivering electrical power "
+                 "feeds an electrical-system component", None, "whr.delivery",
+                 "kind orc, delivery electrical, no electrical-system component (line 50)"),)),
     StageCase("whr_schema_violation", "simulate", "vehicle_whr_schema_violation.yaml", None,
               (E("vehicle_whr_schema_violation.yaml", "whr.kind is one of orc, teg, turbo-compound", None,
                  "whr.kind", '"stirling" (line 52)'),
