@@ -55,30 +55,41 @@ variants:
       axles.3.rrc_iso: 0.0047
       axles.4.rrc_iso: 0.0047
 
-# Prepared technology variants of the seed's electrical system and waste heat recovery (seed §4.2, §4.3.4).
-# They stay commented out until the mission loop simulates the keys they set: the `whr` block below is
-# declared and validated today (schemas/vehicle.schema.yaml) but the step loop does not call the WHR unit yet,
-# so an active variant would show the baseline's result; LED lighting and the smart alternator need the
-# consumer list, battery and smart-alternator keys of the electrical system, which do not exist yet (their
-# key names below are placeholders to be aligned with that schema).
-#  tractor-4x2-orc:
-#    base: tractor-4x2
-#    description: stand-alone ORC with generator downstream of the after-treatment (seed §4.2.2, §4.2.4)
-#    overrides:
-#      whr: {unit: orc1, kind: orc, delivery: electrical}
-#  tractor-4x2-teg:
-#    base: tractor-4x2
-#    description: thermoelectric generator in the exhaust line (seed §4.2.3)
-#    overrides:
-#      whr: {unit: teg1, kind: teg}          # needs a TEG bench map inputs/whr/teg1/
-#  tractor-4x2-led:
-#    base: tractor-4x2
-#    description: LED instead of bulb lighting in the consumer list (seed §4.3.4, Table 1)
-#    overrides:
-#      electrical.consumers: led             # placeholder key
-#  tractor-4x2-smart-alternator:
-#    base: tractor-4x2
-#    description: smart alternator charging a battery when the wheels deliver power (seed §4.3.4)
-#    overrides:
-#      electrical.strategy: smart            # placeholder keys
-#      electrical.battery: {capacity_ah: 225}
+  # waste heat recovery (seed §4.2): the unit's burner-bench map (inputs/whr/<unit>/) on the engine's exhaust map,
+  # through the exhaust line's thermal lag, every simulation step
+  tractor-4x2-orc:
+    base: tractor-4x2
+    description: ORC with its expander on the crankshaft, downstream of the after-treatment (seed §4.2.2, §4.2.4)
+    overrides:
+      whr: {unit: orc1, kind: orc, delivery: mechanical, delivery_efficiency: 0.9}
+  # city bus: electrical system with consumer list, alternator and battery (seed §4.3.4), WHR into it (§4.2)
+  citybus-12m-led:
+    base: citybus-12m
+    description: LED instead of bulb and halogen lamps in the consumer list (seed §4.3.4.1, Table 1)
+    overrides:
+      components.0.consumers.0.power_w: 25.0     # low beam, 70 W halogen -> 25 W LED
+      components.0.consumers.1.power_w: 1.5      # position and marker lamps, 10 W -> 1.5 W
+      components.0.consumers.2.power_w: 4.0      # stop lamps, 21 W -> 4 W
+      components.0.consumers.3.power_w: 4.0      # direction indicators, 21 W -> 4 W
+      components.0.consumers.4.power_w: 16.0     # saloon lighting, 36 W fluorescent -> 16 W LED
+      components.0.consumers.5.power_w: 20.0     # destination displays, 60 W -> 20 W
+  citybus-12m-alt-hi-eff:
+    base: citybus-12m
+    description: high-efficiency alternator with toothed belt (seed §4.3.4.2)
+    overrides:
+      alternator: alt-hi-eff
+  citybus-12m-smart-alternator:
+    base: citybus-12m
+    description: smart alternator charging the battery in overrun and relieving the engine in traction (seed §4.3.4.3)
+    overrides:
+      components.0.alternator.strategy: smart
+  citybus-12m-orc:
+    base: citybus-12m
+    description: ORC with generator feeding the electrical system, downstream of the after-treatment (seed §4.2.2)
+    overrides:
+      whr: {unit: orc1, kind: orc, delivery: electrical}
+  citybus-12m-teg:
+    base: citybus-12m
+    description: thermoelectric generator in the exhaust line feeding the electrical system (seed §4.2.3)
+    overrides:
+      whr: {unit: teg1, kind: teg}

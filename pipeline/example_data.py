@@ -613,6 +613,32 @@ def orc_electrical_efficiency(temperature_c, w: WhrParams = WhrParams()) -> np.n
     return w.eta_min + (w.eta_max - w.eta_min) * (carnot(temperature_c) - c0) / (c1 - c0)
 
 
+@dataclass(frozen=True)
+class TegParams:
+    """Thermoelectric generator bench model: ``P_el = eta_teg(T_hot) * epsilon_hx * dH_exh`` (seed §4.2.3).
+
+    The hot side of the thermoelectric modules reaches ``T_hot = T_sink + epsilon_hx (T_exh - T_sink)`` (a
+    compact exhaust heat exchanger of limited effectiveness), the cold side is the coolant at ``T_sink``; the
+    module efficiency is the maximum conversion efficiency of a thermoelectric generator with a mean figure of
+    merit ``ZT`` (Ioffe): ``eta = (1 - Tc/Th) (sqrt(1 + ZT) - 1) / (sqrt(1 + ZT) + Tc/Th)``, a few per cent of
+    the absorbed heat for ``ZT`` = 0.8 (bismuth-telluride-class materials).
+    """
+
+    sink_temperature_c: float = 90.0
+    heat_exchanger_effectiveness: float = 0.40
+    zt: float = 0.8
+    flows: tuple[tuple[float, float], ...] = WhrParams().flows
+    temperatures_c: tuple[float, ...] = WhrParams().temperatures_c
+
+
+def teg_electrical_efficiency(temperature_c, t: TegParams = TegParams()) -> np.ndarray:
+    """Conversion efficiency of the TEG modules referred to the absorbed heat (see :class:`TegParams`). [-]"""
+    tc = t.sink_temperature_c + T0_K
+    th = tc + t.heat_exchanger_effectiveness * (np.asarray(temperature_c, dtype=float) + T0_K - tc)
+    m = math.sqrt(1.0 + t.zt)
+    return (1.0 - tc / th) * (m - 1.0) / (m + tc / th)
+
+
 # ==============================================================================================
 # Mission cycles: VECTO's declaration cycles (package data)
 # ==============================================================================================
@@ -620,7 +646,7 @@ def orc_electrical_efficiency(temperature_c, w: WhrParams = WhrParams()) -> np.n
 #: Example cycle id -> VECTO declaration mission cycle in ``pipeline/data/cycles/`` (copied unmodified; source
 #: repository, commit and licence EUPL-1.2 in that folder's MANIFEST.md).
 MISSION_CYCLES = {"long-haul": "LongHaul.vdri", "regional-delivery": "RegionalDelivery.vdri",
-                  "urban-delivery": "UrbanDelivery.vdri"}
+                  "urban-delivery": "UrbanDelivery.vdri", "urban-bus": "Urban.vdri"}
 #: Where the copies of :data:`MISSION_CYCLES` come from (written into ``inputs/README.md``).
 CYCLE_SOURCE = ("public repository `TUMFTM/TruckBatteryDesign`, folder `Step3_power_profile/inputs/drivingcycles/`, "
                 "commit `5890a83e58e429f33a73eaaaac13382e21d14bdd` (a copy of VECTO's "
@@ -949,6 +975,17 @@ def burner_bench_rows(w: WhrParams = WhrParams()):
     return rows
 
 
+def teg_bench_rows(t: TegParams = TegParams()):
+    """Burner-bench map of the TEG ``(volume flow, temperature, lambda, electrical power)`` (seed §4.2.3/4.2.4):
+    ``P_el = eta_teg(T) * epsilon * dH(V, T, lambda)``."""
+    rows = []
+    for v, lam in t.flows:
+        for tc in t.temperatures_c:
+            dh = float(exhaust_enthalpy_flow_kw(v, tc, lam, t.sink_temperature_c))
+            rows.append((v, tc, lam, float(teg_electrical_efficiency(tc, t)) * t.heat_exchanger_effectiveness * dh))
+    return rows
+
+
 def time_cycle_rows():
     """Small time-based cycle ``(t, v, grad)``: drive-off at 0.5 m/s² to 50 km/h, cruise on a gentle
     hill, braking at 0.8 m/s² to standstill; 1 Hz, 150 s."""
@@ -1067,6 +1104,90 @@ def vehicle_data() -> dict:
              "loadings": ["empty", "reference"]},
             {"name": "urban-delivery", "cycle": "urban-delivery", "mission_profile": "urban-delivery",
              "loadings": ["reference"]},
+        ],
+        "simulation": {"time_step_s": 0.5},
+    }
+
+
+#: Consumer list of the example city bus (seed §4.3.4.1, Table 1: P_effect = quantity x P_single x usage):
+#: name -> (quantity, bulb/halogen power [W], LED power [W], usage).  Bulb powers are the usual 24 V lamp
+#: ratings (H7 70 W low beam as in seed Table 1, P21W stop and indicator lamps, R10W/C5W position and marker
+#: lamps, 36 W fluorescent tubes for the saloon); LED powers are typical replacement modules.
+BUS_CONSUMERS = {
+    "low-beam": (2, 70.0, 25.0, 0.5),
+    "position-and-marker-lamps": (16, 10.0, 1.5, 1.0),
+    "stop-lamps": (3, 21.0, 4.0, 0.25),
+    "direction-indicators": (6, 21.0, 4.0, 0.08),
+    "saloon-lighting": (18, 36.0, 16.0, 1.0),
+    "destination-displays": (3, 60.0, 20.0, 1.0),
+}
+#: Electrical power of the bus besides the lighting: engine and vehicle control units, door drives, ticketing
+#: and passenger information, HVAC and heater blowers, radio (constant over the mission). [W]
+BUS_CONSTANT_ELECTRICAL_W = 1600.0
+
+
+def bus_consumers(led: bool = False) -> list[dict]:
+    """Consumer list of the example city bus with bulb/halogen (default) or LED lighting."""
+    return [{"name": name, "quantity": q, "power_w": led_w if led else bulb_w, "usage": use}
+            for name, (q, bulb_w, led_w, use) in BUS_CONSUMERS.items()]
+
+
+def bus_vehicle_data() -> dict:
+    """The example 12 m low-floor city bus (see ``inputs/README.md`` for the sources of every figure)."""
+    front = dict(tyre="275/70 R22.5 (LI 152)", fz=iso28580_test_load_n(3550.0), inertia=2 * 9.7)
+    rear = dict(tyre="275/70 R22.5 (LI 148 dual)", fz=iso28580_test_load_n(3150.0), inertia=4 * 9.7)
+    axles = [
+        {"rrc_iso": 0.0060, "fz_iso_n": front["fz"], "load_share": 0.35, "twin_tyres": False,
+         "wheel_inertia_kgm2": _r(front["inertia"], 1), "tyre": front["tyre"]},
+        {"rrc_iso": 0.0070, "fz_iso_n": rear["fz"], "load_share": 0.65, "twin_tyres": True,
+         "wheel_inertia_kgm2": _r(rear["inertia"], 1), "tyre": rear["tyre"]},
+    ]
+    curb, gvw, pax_kg = 11500.0, 18000.0, 68.0
+    return {
+        "name": "Synthetic 12 m low-floor 4x2 city bus",
+        "synthetic": True,
+        "category": "citybus",
+        "curb_mass_kg": curb,
+        "loadings": {"low": 18 * pax_kg, "reference": 55 * pax_kg, "full": 95 * pax_kg},
+        "max_total_mass_kg": gvw,
+        "cda_m2": 4.7,
+        "cross_wind_correction": "vecto-speed-dependent",
+        "dynamic_wheel_radius_m": 0.465,
+        "axles": axles,
+        "engine": "e325",
+        "gearbox": "amt12",
+        "axle_ratio": 4.1,
+        "alternator": "alt-std",
+        "shift": {
+            "traction_interruption_s": 1.0, "torque_reserve": 0.2, "skip_gears": True, "early_upshift": True,
+            "upshift_after_downshift_delay_s": 6.0, "downshift_after_upshift_delay_s": 6.0,
+            "upshift_min_acceleration_m_per_s2": 0.1, "start_torque_reserve": 0.2, "start_speed_m_per_s": 1.5,
+            "start_acceleration_m_per_s2": 0.8,
+        },
+        "retarder": {"type": "none"},
+        "auxiliaries": [
+            {"type": "constant", "name": "fan-steering-compressor", "power_w": 5500.0},
+        ],
+        "components": [{
+            "type": "electrical-system", "name": "electrical", "constant_power_w": BUS_CONSTANT_ELECTRICAL_W,
+            "consumers": bus_consumers(led=False),
+            "alternator": {"strategy": "conventional"},
+            "battery": {"capacity_ah": 225.0, "soc_min": 0.6, "soc_max": 0.9, "soc_initial": 0.75,
+                        "open_circuit_voltage_v": 25.6, "internal_resistance_ohm": 0.02,
+                        "max_charge_power_w": 3000.0, "max_discharge_power_w": 3000.0},
+            "charge_balance": "fuel-correction",
+        }],
+        "driver": {
+            # VECTO's bus acceleration limits from 7 km/h on; below, 1.1 m/s2 instead of the bus table's
+            # 0.2 m/s2 at standstill (see inputs/README.md)
+            "acceleration_limits": [[0.0, 1.1, -1.0], [7.0, 1.1, -1.0], [25.0, 1.1, -1.0], [50.0, 0.6, -1.0],
+                                    [60.0, 0.6, -0.5], [120.0, 0.6, -0.5]],
+            "look_ahead_coasting": {"enabled": True},
+            "stop_start": {"enabled": False},
+        },
+        "missions": [
+            {"name": "urban-bus", "cycle": "urban-bus", "mission_profile": "citybus",
+             "loadings": ["low", "reference"]},
         ],
         "simulation": {"time_step_s": 0.5},
     }
@@ -1212,6 +1333,15 @@ def build_example() -> dict[str, bytes]:
     wr.yaml("whr/orc1/whr.yaml", {"name": "Synthetic stand-alone ORC unit downstream of the aftertreatment",
                                   "synthetic": True, "sink_temperature_c": wh.sink_temperature_c, "engine": "e325"},
             "sink = engine coolant circuit (seed 4.2.4); engine = id whose exhaust map the burner is compared to")
+    tg = TegParams()
+    wr.csv("whr/teg1/burner_bench.csv", ["exhaust_volume_flow_m3_per_s", "exhaust_temperature_c", "lambda",
+                                         "electrical_power_kw"], teg_bench_rows(tg), [2, 0, 1, 3],
+           ["thermoelectric generator on an oil-burner bench (seed 4.2.3, 4.2.4); volume flow at exhaust "
+            "temperature and 101.325 kPa"])
+    wr.yaml("whr/teg1/whr.yaml", {"name": "Synthetic thermoelectric generator in the exhaust line",
+                                  "synthetic": True, "sink_temperature_c": tg.sink_temperature_c, "engine": "e325"},
+            "sink = engine coolant circuit (cold side of the modules); engine = id whose exhaust map the burner is "
+            "compared to")
 
     # ---- cycles
     cyc_facts = {}
@@ -1227,6 +1357,9 @@ def build_example() -> dict[str, bytes]:
     # ---- vehicle
     veh = vehicle_data()
     wr.yaml("vehicles/tractor-4x2.yaml", veh, "declared vehicle for the mission simulation (schemas/vehicle.schema.yaml)")
+    bus = bus_vehicle_data()
+    wr.yaml("vehicles/citybus-12m.yaml", bus, "declared vehicle for the mission simulation "
+                                              "(schemas/vehicle.schema.yaml)")
     wr.yaml("vehicles/tractor-4x2-decl.yaml", declaration_vehicle_data(),
             "declaration-mode vehicle: declared data only, the method fixes the rest "
             "(schemas/vehicle-declaration.schema.yaml)")
@@ -1234,7 +1367,8 @@ def build_example() -> dict[str, bytes]:
     wr.yaml("fleets/tractor-4x2-options.yaml", fleet_data(veh),
             "declared fleet: every combination of one choice per technology option (schemas/fleet.schema.yaml)")
 
-    facts.update(_engine_facts(fl, fm, ex, meas, p), cycles=cyc_facts, vehicle=veh, alt_eta=alt_eta)
+    facts.update(_engine_facts(fl, fm, ex, meas, p), cycles=cyc_facts, vehicle=veh, alt_eta=alt_eta, bus=bus,
+                 teg=tg)
     wr.text("README.md", readme_text(facts, p, a, w, wh))
     return wr.files
 
@@ -1286,16 +1420,23 @@ def readme_text(facts: dict, p: EngineParams, a: AirPathParams, w: WhtcParams, w
         f"{ap.c_fe_w:g} | {ap.resistance_ohm:g} | {ap.rectifier_drop_v:g} | {ap.excitation_w:g} |"
         for aid, ap in (("alt-std", ALT_STD), ("alt-hi-eff", ALT_HI_EFF)))
     flows = ", ".join(f"{v:g} m³/s (λ = {lam:g})" for v, lam in wh.flows)
+    bus, tg = f["bus"], f["teg"]
+    bus_axles = "\n".join(
+        f"| {i} | {ax['tyre']} | {'yes' if ax['twin_tyres'] else 'no'} | {ax['rrc_iso']:.4f} | {ax['fz_iso_n']:.0f} | "
+        f"{ax['load_share']:.4f} | {ax['wheel_inertia_kgm2']:.1f} |" for i, ax in enumerate(bus["axles"]))
+    bus_cons = "\n".join(f"| {name} | {q} | {b:g} | {l:g} | {u:g} |" for name, (q, b, l, u) in BUS_CONSUMERS.items())
+    bus_demand = BUS_CONSTANT_ELECTRICAL_W + sum(q * b * u for q, b, _l, u in BUS_CONSUMERS.values())
+    teg_lo, teg_hi = (float(teg_electrical_efficiency(t, tg)) for t in (wh.temperatures_c[0], wh.temperatures_c[-1]))
     return f"""# Example input data set
 
 > **SYNTHETIC — not measured data.** Every component file below `inputs/` is made up by
 > `pipeline/example_data.py` from simple analytic models so that the whole pipeline can be run and
-> tested. The numbers are physically plausible for a 40 t tractor-semitrailer, but they describe no
-> real engine, gearbox, alternator, WHR unit or vehicle. Do not use them for any declaration.
+> tested. The numbers are physically plausible for a 40 t tractor-semitrailer and an 18 t city bus, but
+> they describe no real engine, gearbox, alternator, WHR unit or vehicle. Do not use them for any declaration.
 > Every CSV starts with a `#` comment line saying so and every YAML has `synthetic: true`.
-> The exception are the three mission cycles `cycles/long-haul.vdri`, `cycles/regional-delivery.vdri` and
-> `cycles/urban-delivery.vdri`: they are VECTO's real declaration mission cycles, copied unmodified
-> (EUPL-1.2; see "cycles" below).
+> The exception are the four mission cycles `cycles/long-haul.vdri`, `cycles/regional-delivery.vdri`,
+> `cycles/urban-delivery.vdri` and `cycles/urban-bus.vdri`: they are VECTO's real declaration mission cycles,
+> copied unmodified (EUPL-1.2; see "cycles" below).
 
 Regenerate (bit-identical; fixed seeds of `numpy.random.default_rng`, fixed number formats, `\\n` line ends):
 
@@ -1316,10 +1457,13 @@ inputs/
   gearboxes/amt12-dd/  gearbox.yaml, loss_tests.csv         (variant: down-speeding axle 2.53)
   alternators/alt-std/     iso8854_points.csv, alternator.yaml   (baseline)
   alternators/alt-hi-eff/  iso8854_points.csv, alternator.yaml   (variant)
-  whr/orc1/            burner_bench.csv, whr.yaml
-  cycles/              long-haul.vdri, regional-delivery.vdri, urban-delivery.vdri   (missions; VECTO's cycles)
+  whr/orc1/            burner_bench.csv, whr.yaml   (organic Rankine cycle)
+  whr/teg1/            burner_bench.csv, whr.yaml   (thermoelectric generator)
+  cycles/              long-haul.vdri, regional-delivery.vdri, urban-delivery.vdri, urban-bus.vdri
+                       (missions; VECTO's cycles)
   cycles/other/        time-based-example.vdri, engine-only-example.vdri    (reader examples, not missions)
-  vehicles/            tractor-4x2.yaml (engineering mode), tractor-4x2-decl.yaml (declaration mode)
+  vehicles/            tractor-4x2.yaml (engineering mode), tractor-4x2-decl.yaml (declaration mode),
+                       citybus-12m.yaml (engineering mode, electrical system with consumer list and battery)
   fleets/              tractor-4x2-options.yaml   (16 technology combinations of the tractor)
 ```
 
@@ -1438,9 +1582,22 @@ electrical efficiency rising with temperature in proportion to the Carnot effici
 from {100 * wh.eta_min:g} % at {wh.t_min_c:.0f} °C to {100 * wh.eta_max:g} % at {wh.t_max_c:.0f} °C (seed §4.2.4 footnote 12, and ~10 % at engine full load
 giving ~20 kW_el).
 
+## whr/teg1 — thermoelectric generator on an oil-burner bench (seed §4.2.3, §4.2.4)
+
+| file | columns [unit] | content |
+|---|---|---|
+| `burner_bench.csv` | as `whr/orc1` | the same {len(wh.flows) * len(wh.temperatures_c)} burner set points |
+| `whr.yaml` | `name`, `sink_temperature_c` [°C], `engine`, `synthetic` | sink {tg.sink_temperature_c:g} °C (coolant at the cold side of the modules), engine `e325` |
+
+`P_el = η_TEG(T)·ε·ΔH` with the same ΔH as `orc1`, heat-exchanger effectiveness ε = {tg.heat_exchanger_effectiveness:g} (a compact
+exhaust heat exchanger), hot-side temperature `T_hot = T_sink + ε·(T_exh − T_sink)` and the maximum conversion
+efficiency of a thermoelectric generator of mean figure of merit ZT = {tg.zt:g} (Ioffe):
+`η_TEG = (1 − T_c/T_h)·(√(1+ZT) − 1)/(√(1+ZT) + T_c/T_h)`, {100 * teg_lo:.1f} % at {wh.temperatures_c[0]:.0f} °C to {100 * teg_hi:.1f} % at
+{wh.temperatures_c[-1]:.0f} °C of the absorbed heat — a fraction of the ORC's power, as the seed expects of TEGs (§4.2.3).
+
 ## cycles — VECTO driving cycles (.vdri)
 
-The three mission cycles are the declaration mission cycles of current VECTO (3.2 and later; Regulation (EU)
+The four mission cycles are the declaration mission cycles of current VECTO (3.2 and later; Regulation (EU)
 2017/2400 as amended), copied byte for byte from the package data `pipeline/data/cycles/` (its `MANIFEST.md`
 lists their SHA-256). Source: {CYCLE_SOURCE}. Licence: EUPL-1.2 (European Union Public Licence v. 1.2),
 © European Union — VECTO's licence and this project's.
@@ -1449,6 +1606,8 @@ Distance-based target-speed cycles, header `<s>,<v>,<grad>,<stop>`: `s` distance
 speed [km/h], `grad` road gradient [%] (constant up to the next row), `stop` stop time [s] (a row with `v = 0`
 and `stop > 0` is a stop; the next row gives the speed to drive off to — VECTO user manual `VDRI.md`). The
 files are UTF-8 with a byte-order mark, as VECTO ships them; `urban-delivery.vdri` starts at `s` = 1 m.
+`urban-bus.vdri` is VECTO's heavy-bus `Urban.vdri` (the urban mission of city buses; its stop times include
+the passenger stops).
 
 | file | VECTO cycle | length | rows | stops (inside) | stop time [s] | v_max [km/h] | grad min / max [%] | altitude range [m] | altitude end − start [m] |
 |---|---|---|---|---|---|---|---|---|---|
@@ -1497,9 +1656,47 @@ semitrailer ST1 (and T2 and dolly for EMS), the cross-wind correction, the auxil
 declaration driver; weighting sub-group 5-LH (sleeper cab, 325 kW). Its record
 `results/declarations/tractor-4x2-decl.json` carries the regulation-weighted CO₂.
 
+## vehicles/citybus-12m.yaml — 12 m low-floor 4x2 city bus
+
+Schema `schemas/vehicle.schema.yaml`, category `citybus`. Curb mass {bus['curb_mass_kg']:.0f} kg, technically permissible maximum
+mass {bus['max_total_mass_kg']:.0f} kg (a two-axle 12 m city bus, VECTO's heavy-bus groups 31/32); loadings as passengers of 68 kg
+(the passenger mass of VECTO's heavy-bus method): low 18 passengers ({bus['loadings']['low']:.0f} kg), reference 55
+({bus['loadings']['reference']:.0f} kg), full 95 ({bus['loadings']['full']:.0f} kg, within the maximum mass); CdA {bus['cda_m2']} m² (drag coefficient ~0.6 ×
+frontal area ~7.8 m²) with VECTO's speed-dependent cross-wind correction; dynamic wheel radius {bus['dynamic_wheel_radius_m']} m
+(275/70 R22.5); RRC_ISO 0.0060 front, 0.0070 rear (city-bus tyres); axles:
+
+| axle | tyre | twin | RRC_ISO [-] | FzISO [N] | load share | wheel inertia (all wheels) [kg·m²] |
+|---|---|---|---|---|---|---|
+{bus_axles}
+
+Powertrain: the example's engine `e325` and gearbox `amt12` with the bus's own axle ratio {bus['axle_ratio']} (vehicle
+`axle_ratio`), alternator `alt-std`, no retarder. **Gap:** the example has no bus-specific engine (city buses
+carry ~220–250 kW engines) and no torque-converter automatic transmission model, so the bus reuses the
+tractor's synthetic 325 kW engine and 12-speed AMT; its fuel figures are for this powertrain, not for a
+typical bus. Auxiliaries: fan, steering pump and air compressor (doors, kneeling, brakes) lumped as a constant
+5.5 kW at the crankshaft. Electrical system (`components`, seed §4.3.4): the consumer list below
+(`P = quantity × power × usage`, bulb/halogen lamps; the LED variant replaces the powers) plus
+{BUS_CONSTANT_ELECTRICAL_W:.0f} W constant (control units, door drives, ticketing and passenger information, HVAC and heater blowers),
+{bus_demand:.0f} W in total; alternator `alt-std` (ISO 8854 map and capacity), conventional voltage-regulated
+strategy, 24 V lead-acid battery pair of 225 A·h (SOC window 0.6–0.9, start 0.75, 25.6 V, 20 mΩ, ±3 kW),
+charge balance by fuel correction.
+
+| consumer | quantity | bulb / halogen [W] | LED [W] | usage |
+|---|---|---|---|---|
+{bus_cons}
+
+Driver: VECTO's bus acceleration limits (the category default of `pipeline.models.driver`) from 7 km/h on,
+but 1.1 m/s² from standstill instead of the table's 0.2 m/s²: with 0.2 m/s² the loop does not get the bus
+away from the first stop of `Urban.vdri`, which lies on a −7 % gradient (a known limitation of the launch
+logic, not a property of the bus); look-ahead coasting on, stop/start off. Mission
+`urban-bus` on cycle `urban-bus` (VECTO `Urban.vdri`) with mission profile `citybus` (WHTC weighting of VECTO's
+urban bus mission: 100 % urban), loadings low and reference; time step 0.5 s.
+
 **Technology variants** (declared in `config/config.yaml`, derived by the pipeline): high-efficiency
 alternator `alt-hi-eff` with toothed belt; down-speeding gearbox `amt12-dd` (axle 2.53); low rolling
-resistance tyres (RRC overrides only, no extra files).
+resistance tyres (RRC overrides only, no extra files); a mechanical ORC (`whr/orc1` on the crankshaft) on the
+tractor; LED lighting, the efficient alternator, a smart alternator with battery, an ORC with generator and a
+TEG (`whr/teg1`) on the city bus.
 
 ## fleets/tractor-4x2-options.yaml — technology options of the tractor
 

@@ -399,6 +399,7 @@ MISSION_CYCLES = {
     "long-haul": ("LongHaul.vdri", 92937, 100185.0, -2.549, 67.0),
     "regional-delivery": ("RegionalDelivery.vdri", 10614, 100000.0, 7.289, 746.0),
     "urban-delivery": ("UrbanDelivery.vdri", 4804, 100000.0, 9.866, 3349.0),
+    "urban-bus": ("Urban.vdri", 10061, 39551.0, -0.114, 2782.2),
 }
 VECTO_CYCLES = REPO / "tests" / "data" / "vecto" / "cycles"
 
@@ -490,6 +491,49 @@ def test_vehicle_is_consistent_and_plausible():
     assert 70.0 <= p_kw <= 110.0  # a 40 t-class tractor-trailer needs ~80-100 kW at 85 km/h
     aux_w = sum(a.get("power_w", 0) for a in veh["auxiliaries"])
     assert 3000 <= aux_w <= 6000
+
+
+def test_city_bus_is_consistent_and_plausible():
+    """The 12 m city bus: masses of a two-axle 18 t bus, VECTO's urban bus cycle and weighting, a road load
+    and an electrical demand of the usual order (hand calculations)."""
+    from pipeline.models.whtc import DEFAULT_WHTC_WEIGHTS
+
+    veh = load_yaml(INPUTS / "vehicles" / "citybus-12m.yaml")
+    assert veh["category"] == "citybus" and veh["synthetic"] is True
+    for kind, key in (("engines", "engine"), ("gearboxes", "gearbox"), ("alternators", "alternator")):
+        assert (INPUTS / kind / veh[key]).is_dir(), key
+    # passengers of 68 kg; the fullest loading within the technically permissible 18 t
+    assert veh["loadings"]["reference"] == pytest.approx(55 * 68.0)
+    assert veh["curb_mass_kg"] + max(veh["loadings"].values()) <= veh["max_total_mass_kg"] == 18000.0
+    assert [a["twin_tyres"] for a in veh["axles"]] == [False, True]
+    assert sum(a["load_share"] for a in veh["axles"]) == pytest.approx(1.0, abs=1e-9)
+    (m,) = veh["missions"]
+    assert (m["name"], m["cycle"], m["mission_profile"]) == ("urban-bus", "urban-bus", "citybus")
+    # VECTO's urban bus mission weights the WHTC urban part only (VECTO user manual, WHTC correction)
+    assert DEFAULT_WHTC_WEIGHTS["citybus"] == {"urban": 1.0, "rural": 0.0, "motorway": 0.0}
+    # road load at 50 km/h, reference loading, flat: F = m g RRC + 1/2 rho CdA v^2 -> some 15-35 kW
+    mass = veh["curb_mass_kg"] + veh["loadings"]["reference"]
+    v = 50 / 3.6
+    rrc = sum(a["rrc_iso"] * a["load_share"] for a in veh["axles"])
+    p_kw = (mass * G * rrc + 0.5 * 1.188 * veh["cda_m2"] * v * v) * v / 1e3
+    assert 15.0 <= p_kw <= 35.0
+    # electrical demand: consumer list (quantity x power x usage) + constant, a few kW for a city bus
+    (el,) = veh["components"]
+    demand = el["constant_power_w"] + sum(c["quantity"] * c["power_w"] * c["usage"] for c in el["consumers"])
+    assert 1500.0 <= demand <= 4000.0
+    assert el["battery"]["capacity_ah"] > 0 and el["alternator"]["strategy"] == "conventional"
+
+
+def test_teg_bench_power_is_a_fraction_of_the_orc():
+    """A thermoelectric generator converts a few per cent of the exhaust heat, less than the ORC (seed §4.2.3)."""
+    teg = csv(INPUTS / "whr" / "teg1" / "burner_bench.csv")
+    orc = csv(INPUTS / "whr" / "orc1" / "burner_bench.csv")
+    keys = ["exhaust_volume_flow_m3_per_s", "exhaust_temperature_c", "lambda"]
+    both = teg.merge(orc, on=keys, suffixes=("_teg", "_orc"))
+    assert len(both) == len(teg) == len(orc)
+    hot = both.exhaust_temperature_c >= 300
+    assert (both.electrical_power_kw_teg[hot] < both.electrical_power_kw_orc[hot]).all()
+    assert (both.electrical_power_kw_teg >= 0).all()
 
 
 # ----------------------------------------------------------------------------------------------

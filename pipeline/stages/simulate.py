@@ -118,7 +118,8 @@ SUMMARY_UNITS = {"total_mass_kg": "kg", "loading_kg": "kg", "time_s": "s", "dist
                  "fc_l_per_100tkm": "l/100tkm", "co2_g_per_km": "g/km", "co2_g_per_tkm": "g/tkm", "fuel_g": "g",
                  "altitude_delta_m": "m", "fc_stop_start_correction_g": "g", "correction_factor": "-",
                  "alternator_capped_time_s": "s", "alternator_unsupplied_kwh": "kWh",
-                 "fc_kg_per_100km": "kg/100km", "fc_kg_per_100tkm": "kg/100tkm"}
+                 "fc_kg_per_100km": "kg/100km", "fc_kg_per_100tkm": "kg/100tkm", "whr_power_mean_kw": "kW",
+                 "whr_inlet_temperature_mean_c": "degC"}
 
 
 def summary_units(columns) -> dict[str, str]:
