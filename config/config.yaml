@@ -30,8 +30,17 @@ whtc_weights: {}
 whtc_correction_factor_band: [0.9, 1.2]
 
 # Mission x loading weights of the declared (weighted) CO2 per vehicle; empty = documented defaults
-# (pipeline.stages.declare) renormalised over the simulated set.
-declaration_weights: {}
+# (pipeline.stages.declare) renormalised over the simulated set.  Regulation (EU) 2019/1242 has no weighting
+# group for buses: the example city bus and its variants weight their two loadings equally.
+declaration_weights:
+  citybus-12m: &citybus-weights
+    - {mission: urban-bus, loading: low, weight: 0.5}
+    - {mission: urban-bus, loading: reference, weight: 0.5}
+  citybus-12m-led: *citybus-weights
+  citybus-12m-alt-hi-eff: *citybus-weights
+  citybus-12m-smart-alternator: *citybus-weights
+  citybus-12m-orc: *citybus-weights
+  citybus-12m-teg: *citybus-weights
 
 # Technology variants, each a vehicle derived from a baseline by overrides (dotted keys allowed).
 variants:
@@ -83,6 +92,8 @@ variants:
     description: smart alternator charging the battery in overrun and relieving the engine in traction (seed §4.3.4.3)
     overrides:
       components.0.alternator.strategy: smart
+      # the battery supplies the traction demand down to 62 % SOC, recharged in overrun at alternator capacity
+      components.0.strategy: {traction_battery_share_soc: [0.62, 0.7], recharge_below_soc: 0.62}
   citybus-12m-orc:
     base: citybus-12m
     description: ORC with generator feeding the electrical system, downstream of the after-treatment (seed §4.2.2)

@@ -1122,8 +1122,10 @@ BUS_CONSUMERS = {
     "destination-displays": (3, 60.0, 20.0, 1.0),
 }
 #: Electrical power of the bus besides the lighting: engine and vehicle control units, door drives, ticketing
-#: and passenger information, HVAC and heater blowers, radio (constant over the mission). [W]
-BUS_CONSTANT_ELECTRICAL_W = 1600.0
+#: and passenger information, radio (constant over the mission); sized so that the example's single 110 A
+#: alternator supplies the whole demand also at idle (real city buses carry two or three alternators and
+#: several kW of HVAC blowers). [W]
+BUS_CONSTANT_ELECTRICAL_W = 500.0
 
 
 def bus_consumers(led: bool = False) -> list[dict]:
@@ -1676,8 +1678,9 @@ tractor's synthetic 325 kW engine and 12-speed AMT; its fuel figures are for thi
 typical bus. Auxiliaries: fan, steering pump and air compressor (doors, kneeling, brakes) lumped as a constant
 5.5 kW at the crankshaft. Electrical system (`components`, seed §4.3.4): the consumer list below
 (`P = quantity × power × usage`, bulb/halogen lamps; the LED variant replaces the powers) plus
-{BUS_CONSTANT_ELECTRICAL_W:.0f} W constant (control units, door drives, ticketing and passenger information, HVAC and heater blowers),
-{bus_demand:.0f} W in total; alternator `alt-std` (ISO 8854 map and capacity), conventional voltage-regulated
+{BUS_CONSTANT_ELECTRICAL_W:.0f} W constant (control units, door drives, ticketing and passenger information), {bus_demand:.0f} W in total
+(sized for the example's single 110 A alternator, which must supply it at idle too; real city buses carry two or
+three alternators and several kW of HVAC blowers); alternator `alt-std` (ISO 8854 map and capacity), conventional voltage-regulated
 strategy, 24 V lead-acid battery pair of 225 A·h (SOC window 0.6–0.9, start 0.75, 25.6 V, 20 mΩ, ±3 kW),
 charge balance by fuel correction.
 

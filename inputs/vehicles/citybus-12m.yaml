@@ -49,7 +49,7 @@ auxiliaries:
 components:
 - type: electrical-system
   name: electrical
-  constant_power_w: 1600.0
+  constant_power_w: 500.0
   consumers:
   - name: low-beam
     quantity: 2

@@ -177,4 +177,5 @@ def load_vehicle_inputs(vehicle_path, fuel_map_path, full_load_path, loss_map_pa
         paths["whr_map"] = whr_map_path
         paths["exhaust_map"] = exhaust_map_path
     return VehicleInputs(veh, engine, gearbox, full_load, fuel_map, loss_maps, whtc, cycles, alt_map, alt_meta,
-                         alt_speeds, {k: str(v) for k, v in paths.items() if v is not None}, plan, whr_tables)
+                         alt_speeds, {k: str(v) for k, v in paths.items() if v is not None}, declaration=plan,
+                         whr_tables=whr_tables)
