@@ -141,9 +141,10 @@ def test_verify_names_a_raw_input_changed_by_one_byte(studies):
     assert f"recorded sha256 {hashlib.sha256(original).hexdigest()}" in out
     assert f"found    sha256 {hashlib.sha256(data).hexdigest()}" in out
     cited_by = next(line for line in out.splitlines() if line.strip().startswith("cited by"))
-    assert "results:declarations/tractor-4x2.json" in cited_by, out  # a raw input of the declarations
+    assert "results:declarations/" in cited_by, out  # a raw input of the declarations
     # the text lists the first five citing artifacts; the JSON report lists them all
     cited_all = json.loads(as_json.stdout)["mismatches"][0]["cited_by"]
+    assert "results:declarations/tractor-4x2.json" in cited_all, cited_all
     assert "results:engines/e325/fuel_map_points.parquet" in cited_all, cited_all  # the ingest artifact
     assert out.count("CHANGED ") == 1 and "MISSING" not in out, out
 
