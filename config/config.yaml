@@ -34,14 +34,10 @@ whtc_correction_factor_band: [0.9, 1.2]
 # (pipeline.stages.declare) renormalised over the simulated set.  Regulation (EU) 2019/1242 has no weighting
 # group for buses: the example city bus and its variants weight their two loadings equally.
 declaration_weights:
-  citybus-12m: &citybus-weights
+  # (a variant without an entry of its own uses its base vehicle's weights)
+  citybus-12m:
     - {mission: urban-bus, loading: low, weight: 0.5}
     - {mission: urban-bus, loading: reference, weight: 0.5}
-  citybus-12m-led: *citybus-weights
-  citybus-12m-alt-hi-eff: *citybus-weights
-  citybus-12m-smart-alternator: *citybus-weights
-  citybus-12m-orc: *citybus-weights
-  citybus-12m-teg: *citybus-weights
 
 # Technology variants, each a vehicle derived from a baseline by overrides (dotted keys allowed).
 variants:

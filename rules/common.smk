@@ -610,10 +610,21 @@ def declare_inputs(wildcards):
     return files
 
 
+def weights_owner(vehicle):
+    """The vehicle whose configured declaration weights apply: its own, else its variant base's (None: the
+    documented defaults)."""
+    weights = config.get("declaration_weights", {})
+    while vehicle is not None and not weights.get(vehicle):
+        vehicle = VARIANTS.get(vehicle, {}).get("base")
+    return vehicle
+
+
 def declaration_weights_file(wildcards):
-    """Configured mission x loading weights of a vehicle, as a file ([] = documented defaults)."""
-    if config.get("declaration_weights", {}).get(wildcards.vehicle):
-        return [f"{RESULTS}/config/declaration_weights/{wildcards.vehicle}.json"]
+    """Configured mission x loading weights of a vehicle (or of its variant base), as a file ([] = documented
+    defaults)."""
+    owner = weights_owner(wildcards.vehicle)
+    if owner is not None:
+        return [f"{RESULTS}/config/declaration_weights/{owner}.json"]
     return []
 
 

@@ -75,7 +75,9 @@ properties:
   declaration_weights:
     type: object
     default: {}
-    description: "vehicle id -> list of {mission, loading, weight}; weights of the declared CO2"
+    description: >-
+      vehicle id -> list of {mission, loading, weight}; weights of the declared CO2 (a variant without an
+      entry of its own uses its base vehicle's)
     additionalProperties:
       type: array
       items:
