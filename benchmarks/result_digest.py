@@ -39,7 +39,8 @@ def digest(inputs_dir: Path) -> dict:
 
     res = {}
     with tempfile.TemporaryDirectory() as tmp:
-        vid = sorted((inputs_dir / "vehicles").glob("*.yaml"))[0].stem
+        files = sorted((inputs_dir / "vehicles").glob("*.yaml"))
+        vid = "tractor-4x2" if (inputs_dir / "vehicles" / "tractor-4x2.yaml").is_file() else files[0].stem
         inp = build_example_inputs(inputs_dir, vid, Path(tmp))
         runs = [("example", r) for r in simulate_vehicle(inp)]
     syn = synthetic_inputs({c: synthetic_cycle(c) for c in ("long-haul", "regional-delivery")})

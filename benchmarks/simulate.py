@@ -99,8 +99,9 @@ def bench(inputs, runs: int, cases=CASES, label: str = "") -> list[str]:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--inputs", default="inputs", help="example inputs folder (default: inputs)")
-    p.add_argument("--vehicle", default=None,
-                   help="vehicle id (default: the first engineering-mode vehicle in inputs/vehicles)")
+    p.add_argument("--vehicle", default="tractor-4x2",
+                   help="vehicle id (default: %(default)s, the example's long-haul tractor; when absent, the "
+                        "first engineering-mode vehicle in inputs/vehicles)")
     p.add_argument("--synthetic", action="store_true", help="use the synthetic powertrain and cycles")
     p.add_argument("--runs", type=int, default=7)
     a = p.parse_args(argv)
@@ -114,7 +115,7 @@ def main(argv=None) -> int:
         lines = bench(inputs, a.runs)
         lines += bench(with_smart_electrical(inputs), a.runs, ("long-haul",), "+battery+smart-alternator")
     else:
-        vid = a.vehicle or vehicles[0].stem
+        vid = a.vehicle if (root / "vehicles" / f"{a.vehicle}.yaml").is_file() else vehicles[0].stem
         source = f"example data {root}/vehicles/{vid}.yaml"
         with tempfile.TemporaryDirectory() as tmp:
             inputs = build_example_inputs(root, vid, Path(tmp))

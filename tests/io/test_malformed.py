@@ -1,15 +1,20 @@
-"""The malformed-input corpus ``tests/malformed/`` through the real CLI (``python -m pipeline ingest``).
+"""The malformed-input corpus ``tests/malformed/`` through the CLI (``python -m pipeline ingest`` and stages).
 
 Each case must end with exit code 2, no traceback, a message naming the file, the row(s), the column and
 the rule broken (see ``tests/malformed/README.md``), no output file, and an already existing output left
-byte-identical.  The subprocesses run concurrently to keep the suite fast.
+byte-identical.  The cases call the CLI's entry point in this process (:func:`_cli`: the same
+``pipeline.cli.main`` that ``python -m pipeline`` runs, its standard streams captured), so the suite pays
+Python's and pandas' start-up once; :func:`test_a_case_through_a_real_process` runs cases of both kinds as
+real processes and requires the same exit code and messages.
 """
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -122,6 +127,25 @@ CASES = [
 OLD_BYTES = b"older artifact, must survive a failed run\n"
 
 
+def _cli(argv: list[str]) -> subprocess.CompletedProcess:
+    """``python -m pipeline ARGV`` in this process: its exit code and captured stdout and stderr.
+
+    An exception escaping the entry point (a would-be traceback) propagates and fails the test."""
+    from pipeline import cli
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rc = cli.main([str(a) for a in argv])
+    return subprocess.CompletedProcess(argv, rc, out.getvalue(), err.getvalue())
+
+
+def _process(argv: list[str]) -> subprocess.CompletedProcess:
+    """``python -m pipeline ARGV`` as a real process."""
+    return subprocess.run([sys.executable, "-m", "pipeline", *map(str, argv)], capture_output=True, text=True,
+                          env={**os.environ, "PYTHONWARNINGS": "ignore"})
+
+
 def _cmd(case: Case, out: Path) -> list[str]:
     cmd = [sys.executable, "-m", "pipeline", "ingest", "--kind", case.kind]
     for i in case.inputs:
@@ -155,15 +179,7 @@ def results(tmp_path_factory):
             old.write_bytes(OLD_BYTES)
             jobs.append((case.name, "old", old))
     by_name = {c.name: c for c in CASES}
-
-    def run(job):
-        name, variant, out = job
-        proc = subprocess.run(_cmd(by_name[name], out), capture_output=True, text=True,
-                              env={**os.environ, "PYTHONWARNINGS": "ignore"})
-        return (name, variant), (proc, out)
-
-    with ThreadPoolExecutor(max_workers=max(2, (os.cpu_count() or 2) + 1)) as pool:
-        return dict(pool.map(run, jobs))
+    return {(name, variant): (_cli(_cmd(by_name[name], out)[3:]), out) for name, variant, out in jobs}
 
 
 def test_corpus_is_complete():
@@ -374,13 +390,11 @@ def test_implausible_case_via_cli(example_lab, tmp_path, case):
     art = None
     if case.kind is not None:  # the corpus file passes its own ingest: the defect needs the other inputs
         art = tmp_path / "ingested.parquet"
-        ing = subprocess.run([sys.executable, "-m", "pipeline", "ingest", "--kind", case.kind, "--input",
-                              str(CORPUS / case.file), "--output", str(art)], capture_output=True, text=True)
+        ing = _cli(["ingest", "--kind", case.kind, "--input", CORPUS / case.file, "--output", art])
         assert ing.returncode == 0, ing.stderr
     out = tmp_path / "out"
     out.mkdir()
-    proc = subprocess.run([sys.executable, "-m", "pipeline", *_stage_cmd(case, lab, art, out)], capture_output=True,
-                          text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    proc = _cli(_stage_cmd(case, lab, art, out))
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr
     lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("  - ")]
@@ -388,3 +402,25 @@ def test_implausible_case_via_cli(example_lab, tmp_path, case):
         assert any(_line_ok(ln, e) for ln in lines), f"{e} not in:\n{proc.stderr}"
     assert len(lines) == len(case.expects), proc.stderr
     assert [p for p in out.rglob("*") if p.is_file()] == []  # nothing written, not even a partial file
+
+
+@pytest.mark.parametrize("kind", ["ingest", "stage"])
+def test_a_case_through_a_real_process(kind, results, example_lab, tmp_path):
+    """A real ``python -m pipeline`` process gives the exit code and violation lines of the in-process call."""
+    if kind == "ingest":
+        case = next(c for c in CASES if c.name == "several_violations")
+        proc = _process(_cmd(case, tmp_path / "out.parquet")[3:])
+        want, _ = results[(case.name, "fresh")]
+        assert not (tmp_path / "out.parquet").exists()
+    else:
+        case = next(c for c in STAGE_CASES if c.stage == "simulate" and c.kind is None)
+        root, lab = example_lab
+        (tmp_path / "a").mkdir()
+        (tmp_path / "b").mkdir()
+        proc = _process(_stage_cmd(case, lab, None, tmp_path / "a"))
+        want = _cli(_stage_cmd(case, lab, None, tmp_path / "b"))
+        assert [p for p in tmp_path.rglob("*") if p.is_file()] == []
+    assert proc.returncode == want.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr and proc.stdout == ""
+    violations = [ln for ln in proc.stderr.splitlines() if ln.startswith("  - ")]
+    assert violations and violations == [ln for ln in want.stderr.splitlines() if ln.startswith("  - ")]
