@@ -168,6 +168,10 @@ S_OK = 0
 S_CAPACITY = 1
 S_STALL = 2
 S_NO_PROGRESS = 3
+S_SPIN = 4            # the loop turned SPIN_LIMIT times without writing a step (no decision advances time)
+
+#: Loop iterations without a written step after which the loop gives up (a normal step takes 1-3).
+SPIN_LIMIT = 10000
 
 BIG = 1e30
 
@@ -1337,10 +1341,19 @@ def run_kernel(pt, sh, road, out):
     t_clutch_open = -BIG
     g_drive = 0           # last drive gear engaged while moving (VECTO 3.0.1 launch gear)
     launched = False
+    n_seen = 0
+    spin = 0
 
     while True:
         if n >= cap:
             return n, S_CAPACITY, s
+        if n == n_seen:
+            spin += 1
+            if spin > SPIN_LIMIT:
+                return n, S_SPIN, s
+        else:
+            n_seen = n
+            spin = 0
         while seg + 1 < nseg and cyc[seg + 1, 0] <= s + 1e-9:
             seg += 1
         while dptr < ndrop and drops[dptr, 0] <= s + 1e-9:

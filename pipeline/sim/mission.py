@@ -89,6 +89,13 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle, components=None) -> n
                 f"{f['launch']:.1f} kN at launch (clutch slipping, engine at idle {f['idle_rpm']:.0f} rpm, "
                 f"{f['idle_torque_nm']:.0f} N·m) and at most {f['peak']:.1f} kN (at {f['peak_rpm']:.0f} rpm, "
                 f"{f['peak_torque_nm']:.0f} N·m)")
+        if status == K.S_SPIN:
+            t_at = float(out[n - 1, 0]) if n else 0.0
+            raise SimulationError(
+                f"cycle '{cycle.name}': the simulation makes no progress at {s_at:.1f} m (t = {t_at:.1f} s): no "
+                f"driver decision advances time there (known case: a launch from a stop on a downhill gradient "
+                f"with a standstill acceleration limit below the gradient's pull; raise the driver's "
+                f"acceleration_limits at 0 km/h)")
         # the rows written (a view: the untouched rows of the buffer were never paged in, and a copy of the
         # written ones would cost as much as a tenth of the loop)
         return out[:n]
