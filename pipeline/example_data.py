@@ -1690,8 +1690,9 @@ charge balance by fuel correction.
 
 Driver: VECTO's bus acceleration limits (the category default of `pipeline.models.driver`) from 7 km/h on,
 but 1.1 m/s² from standstill instead of the table's 0.2 m/s²: with 0.2 m/s² the loop does not get the bus
-away from the first stop of `Urban.vdri`, which lies on a −7 % gradient (a known limitation of the launch
-logic, not a property of the bus); look-ahead coasting on, stop/start off. Mission
+away from the first stop of `Urban.vdri`, which lies on a −7 % gradient, and the simulation stops with
+"makes no progress" (a known limitation of the launch logic, not a property of the bus;
+`tests/sim/test_no_progress.py`); look-ahead coasting on, stop/start off. Mission
 `urban-bus` on cycle `urban-bus` (VECTO `Urban.vdri`) with mission profile `citybus` (WHTC weighting of VECTO's
 urban bus mission: 100 % urban), loadings low and reference; time step 0.5 s.
 
