@@ -966,24 +966,23 @@ def iso8854_rows(ap: AlternatorParams):
 def burner_bench_rows(w: WhrParams = WhrParams()):
     """Burner-bench map ``(volume flow, temperature, lambda, electrical power)`` (seed §4.2.4):
     ``P_el = eta_el(T) * epsilon * dH(V, T, lambda)``."""
-    rows = []
-    for v, lam in w.flows:
-        for t in w.temperatures_c:
-            dh = float(exhaust_enthalpy_flow_kw(v, t, lam, w.sink_temperature_c))
-            p_el = float(orc_electrical_efficiency(t, w)) * w.heat_exchanger_effectiveness * dh
-            rows.append((v, t, lam, p_el))
-    return rows
+    return _bench_rows(w.flows, w.temperatures_c, w.sink_temperature_c, lambda t: orc_electrical_efficiency(t, w),
+                       w.heat_exchanger_effectiveness)
 
 
 def teg_bench_rows(t: TegParams = TegParams()):
     """Burner-bench map of the TEG ``(volume flow, temperature, lambda, electrical power)`` (seed §4.2.3/4.2.4):
     ``P_el = eta_teg(T) * epsilon * dH(V, T, lambda)``."""
-    rows = []
-    for v, lam in t.flows:
-        for tc in t.temperatures_c:
-            dh = float(exhaust_enthalpy_flow_kw(v, tc, lam, t.sink_temperature_c))
-            rows.append((v, tc, lam, float(teg_electrical_efficiency(tc, t)) * t.heat_exchanger_effectiveness * dh))
-    return rows
+    return _bench_rows(t.flows, t.temperatures_c, t.sink_temperature_c, lambda tc: teg_electrical_efficiency(tc, t),
+                       t.heat_exchanger_effectiveness)
+
+
+def _bench_rows(flows, temperatures_c, sink_temperature_c, efficiency, effectiveness: float):
+    """Burner-bench rows ``(volume flow, temperature, lambda, P_el = eta(T) * epsilon * dH(V, T, lambda))``
+    of a unit with electrical efficiency ``efficiency(T)`` (seed §4.2.4)."""
+    return [(v, t, lam, float(efficiency(t)) * effectiveness
+             * float(exhaust_enthalpy_flow_kw(v, t, lam, sink_temperature_c)))
+            for v, lam in flows for t in temperatures_c]
 
 
 def time_cycle_rows():
