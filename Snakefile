@@ -5,6 +5,7 @@ import os
 from snakemake.utils import min_version, validate
 
 from pipeline.provenance import INPUTS_ROOT_ENV, RESULTS_ROOT_ENV
+from pipeline.worker import ENV as WORKER_ENV
 from pipeline.workflow import config_size_error
 
 min_version("8.0")
@@ -26,6 +27,11 @@ include: "rules/common.smk"
 # their input and output paths relative to them (inputs:..., results:...; pipeline.provenance), so the
 # same study run in another folder or on another machine writes byte-identical artifacts.
 os.environ.update({INPUTS_ROOT_ENV: INPUTS, RESULTS_ROOT_ENV: RESULTS})
+# the jobs' `python -m pipeline` runs in a fork server's child when the worker is on (pipeline.worker)
+if config["worker"] in (True, "true", "on"):
+    os.environ[WORKER_ENV] = "1"
+else:
+    os.environ.pop(WORKER_ENV, None)
 
 
 include: "rules/lab.smk"

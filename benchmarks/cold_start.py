@@ -10,7 +10,11 @@ numba cache, no extension, no ``results/``) into a temporary folder and measures
                        (``setup.py build_ext --inplace``); ``compile-kernel`` with its extension;
 ``workflow``           on a second fresh copy, the install's compile step, then ``snakemake --cores N`` of the
                        bundled example (cold: no numba cache, no results), then once more after deleting
-                       ``results/`` and ``.snakemake/`` (warm).
+                       ``results/`` and ``.snakemake/`` (warm); with the workflow's fork server
+                       (``worker=true``, the default; :mod:`pipeline.worker`), without it, or both.  With
+                       the worker the jobs run as the server's children: their CPU time is read from the
+                       server's statistics (``HDV_CO2_WORKER_STATS``) after it is stopped, and the per-job
+                       benchmark files time only each job's wall clock.
 
 Wall and CPU time (user + system of all child processes) are printed for each, with the slowest jobs of the
 cold workflow run from ``results/benchmarks/`` and the load average, since the machine may be shared:
@@ -18,16 +22,19 @@ cold workflow run from ``results/benchmarks/`` and the load average, since the m
     compile-kernel just-in-time cold_wall_s=<x> cold_cpu_s=<y> warm_wall_s=<x> warm_cpu_s=<y>
     install-build-ext wall_s=<x> cpu_s=<y>
     compile-kernel ahead-of-time wall_s=<x> cpu_s=<y>
-    workflow cores=<n> jobs=<n> cold_wall_s=<x> cold_cpu_s=<y> warm_wall_s=<x> warm_cpu_s=<y>
-    job <rule/wildcards> wall_s=<x> cpu_s=<y>
+    workflow cores=<n> worker=on|off jobs=<n> cold_wall_s=<x> cold_cpu_s=<y> warm_wall_s=<x> warm_cpu_s=<y> ...
+    job <rule/wildcards> wall_s=<x> [cpu_s=<y>]
+    served <subcommand> jobs=<n> cpu_s=<sum> max_cpu_s=<x>      (worker on: the cold run's jobs by subcommand)
 
-    python benchmarks/cold_start.py [--cores 2] [--repeat 1] [--only compile|workflow] [--keep]
+    python benchmarks/cold_start.py [--cores 2] [--repeat 1] [--only compile|workflow] [--worker on|off|both]
+                                    [--keep]
 
 The warm long-haul run time of the loop itself is measured by ``benchmarks/simulate.py``.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import resource
 import shutil
@@ -38,6 +45,7 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+WORKER_STATS_ENV = "HDV_CO2_WORKER_STATS"  # pipeline.worker.STATS_ENV (not imported: the copy is measured)
 
 
 def fresh_copy(dest: Path) -> Path:
@@ -104,20 +112,53 @@ def bench_compile(tmp: Path) -> list[str]:
     return lines
 
 
-def bench_workflow(tmp: Path, cores: int) -> list[str]:
-    copy = fresh_copy(tmp / "workflow")
+def stop_worker(copy: Path, stats: Path) -> tuple[int, float, list]:
+    """Stop the copy's worker server and read its statistics: (jobs it ran, their CPU + its own) - the jobs'
+    CPU time is the server's children's, not Snakemake's."""
+    env = dict(_env(copy), **{WORKER_STATS_ENV: str(stats)})
+    subprocess.run([sys.executable, "-m", "pipeline.worker", "stop"], cwd=copy, env=env, capture_output=True)
+    for _ in range(300):
+        if stats.exists():
+            rec = json.loads(stats.read_text())
+            stats.unlink()
+            return int(rec["jobs"]), float(rec["jobs_cpu_s"]) + float(rec["server_cpu_s"]), rec["job_list"]
+        time.sleep(0.1)
+    return 0, 0.0, []
+
+
+def run_workflow(copy: Path, cores: int, worker: bool, stats: Path) -> tuple[float, float, int, list]:
+    """One ``snakemake --cores N`` of the example in ``copy``: (wall, CPU of every process, jobs the worker ran,
+    the worker's list of jobs with their CPU time)."""
+    cmd = [sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet", "all",
+           "--config", f"worker={str(worker).lower()}"]
+    wall, cpu = timed(cmd, copy, **({WORKER_STATS_ENV: str(stats)} if worker else {}))
+    served, served_jobs = 0, []
+    if worker:
+        served, worker_cpu, served_jobs = stop_worker(copy, stats)
+        cpu += worker_cpu
+    return wall, cpu, served, served_jobs
+
+
+def bench_workflow(tmp: Path, cores: int, worker: bool) -> list[str]:
+    copy = fresh_copy(tmp / f"workflow-{'worker' if worker else 'processes'}")
     build_line = build_extension(copy)
-    cmd = [sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet", "all"]
-    cw, cc = timed(cmd, copy)
+    stats = tmp / "worker-stats.json"
+    cw, cc, cs, cold_jobs = run_workflow(copy, cores, worker, stats)
     jobs = job_times(copy / "results")
     n_jobs = sum(1 for _ in (copy / "results" / "logs").rglob("*.log"))
     shutil.rmtree(copy / "results")
     shutil.rmtree(copy / ".snakemake", ignore_errors=True)
-    ww, wc = timed(cmd, copy)
-    lines = [build_line, f"workflow cores={cores} jobs={n_jobs} cold_wall_s={cw:.1f} cold_cpu_s={cc:.1f} "
-             f"warm_wall_s={ww:.1f} warm_cpu_s={wc:.1f}"]
+    ww, wc, ws, _ = run_workflow(copy, cores, worker, stats)
+    lines = [build_line, f"workflow cores={cores} worker={'on' if worker else 'off'} jobs={n_jobs} "
+             f"cold_wall_s={cw:.1f} cold_cpu_s={cc:.1f} warm_wall_s={ww:.1f} warm_cpu_s={wc:.1f}"
+             + (f" served_cold={cs} served_warm={ws}" if worker else "")]
     for name, wall, cpu in sorted(jobs, key=lambda r: -r[1])[:6]:
-        lines.append(f"job {name} wall_s={wall:.1f} cpu_s={cpu:.1f}")
+        lines.append(f"job {name} wall_s={wall:.1f}" + ("" if worker else f" cpu_s={cpu:.1f}"))
+    by_command: dict[str, list[float]] = {}
+    for job in cold_jobs:
+        by_command.setdefault(job["argv"][0] if job["argv"] else "?", []).append(float(job["cpu_s"]))
+    for name, cpus in sorted(by_command.items(), key=lambda kv: -sum(kv[1])):
+        lines.append(f"served {name} jobs={len(cpus)} cpu_s={sum(cpus):.1f} max_cpu_s={max(cpus):.1f}")
     return lines
 
 
@@ -126,6 +167,8 @@ def main(argv=None) -> int:
     p.add_argument("--cores", type=int, default=2)
     p.add_argument("--repeat", type=int, default=1, help="repeat each measurement (fresh copies each time)")
     p.add_argument("--only", choices=("compile", "workflow"))
+    p.add_argument("--worker", choices=("on", "off", "both"), default="on",
+                   help="the workflow's fork server (config worker): on (the default config), off, or both")
     p.add_argument("--keep", action="store_true", help="keep the temporary copies (path printed)")
     a = p.parse_args(argv)
     for _ in range(a.repeat):
@@ -137,7 +180,8 @@ def main(argv=None) -> int:
             if a.only in (None, "compile"):
                 lines += bench_compile(tmp)
             if a.only in (None, "workflow"):
-                lines += bench_workflow(tmp, a.cores)
+                for worker in {"on": (True,), "off": (False,), "both": (True, False)}[a.worker]:
+                    lines += bench_workflow(tmp, a.cores, worker)
             for line in lines:
                 print(line, flush=True)
             print(f"# load average after: {' '.join(f'{x:.1f}' for x in os.getloadavg())}", file=sys.stderr)

@@ -14,6 +14,10 @@ fleets: []
 # Vehicles simulated by one job (the vehicle files and variants in batches of their own, each fleet in its own).
 batch_size: 25
 
+# Run the jobs through a fork server that imports the scientific stack once (pipeline/worker.py; the same
+# artifacts, about 1 s of CPU less per job); not used under SLURM. false: every job starts its own Python.
+worker: true
+
 # Fuel-map policy outside the convex hull of the measured points: error | clamp | linear.
 fuel_map_extrapolation: clamp
 

@@ -32,6 +32,13 @@ properties:
     description: >-
       vehicles simulated by one job (Python and the compiled simulation loop are loaded once per job);
       the vehicle files and variants form batches of their own, each fleet its own
+  worker:
+    enum: [true, false, "true", "false", "on", "off"]
+    default: true
+    description: >-
+      run the jobs' `python -m pipeline` through a fork server that has imported pandas, pyarrow, pandera
+      and matplotlib once (pipeline.worker; about 1 s of CPU less per job, same artifacts); off under SLURM.
+      On the command line: --config worker=false (or off)
   fuel_map_extrapolation:
     type: string
     enum: [error, clamp, linear]

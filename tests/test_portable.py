@@ -4,13 +4,16 @@ nothing to do, and ``python -m pipeline verify`` checks a delivered results fold
 Two real workflow runs of the bundled example, shared by every test of this module:
 
 * ``project-a``: a copy of the project (Snakefile, rules, package, inputs ...) in a temporary folder, run
-  there with the config file's defaults (``inputs``/``results`` relative to the project);
+  there with the config file's defaults (``inputs``/``results`` relative to the project) except the worker:
+  every job starts its own Python (``worker=false``);
 * ``b``: the repository's workflow run on a copy of the inputs in another folder, into a results folder
-  elsewhere, both given as absolute paths (the session's shared ``example_run``, copied with its modification
-  times to folders of this module, since some tests here change files).
+  elsewhere, both given as absolute paths, its jobs run by the fork server (:mod:`pipeline.worker`; the
+  session's shared ``example_run``, copied with its modification times to folders of this module, since some
+  tests here change files).
 
 Everything about the two runs differs except the study itself (folders, relative vs absolute roots, the
-package copy the jobs import), so equal bytes can only come from recording paths relative to the roots.
+package copy the jobs import, a process per job or a fork server's children), so equal bytes can only come
+from recording paths relative to the roots and from jobs that do not depend on how they were started.
 """
 from __future__ import annotations
 
@@ -66,7 +69,7 @@ def studies(tmp_path_factory, example_run):
     base = tmp_path_factory.mktemp("portable")
     project = copy_project(base / "project-a")
     # the example fleet too, as the shared example run does (its dataset and report must move as well)
-    run(["snakemake", "--cores", "2", "--config", "fleets=[tractor-4x2-options]"], cwd=project)
+    run(["snakemake", "--cores", "2", "--config", "fleets=[tractor-4x2-options]", "worker=false"], cwd=project)
     b_inputs, b_results = base / "lab-b" / "raw", base / "elsewhere" / "out-b"
     shutil.copytree(example_run[0], b_inputs)
     shutil.copytree(example_run[1], b_results, symlinks=True)
