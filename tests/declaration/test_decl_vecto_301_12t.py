@@ -31,26 +31,22 @@ def _loading(run):
     return float(run["Loading [kg]"])
 
 
-@pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    from pipeline.sim.core import simulate_vehicle
-    from pipeline.sim.inputs import load_vehicle_inputs
-    from pipeline.sim.lab_artifacts import build_lab_artifacts
-    from pipeline.vecto_import import import_vecto_job
-
-    tmp = tmp_path_factory.mktemp("decl-12t")
-    import_vecto_job(JOB_12T / "12t Delivery Truck.vecto", tmp / "inputs")
-    p = build_lab_artifacts(tmp / "inputs", tmp / "art", vehicle_id="12t-Delivery-Truck")
-    inputs = load_vehicle_inputs(p["vehicle"], p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
-                                 {k: str(v) for k, v in p["cycles"].items()})
+def summaries(decl_12t) -> dict:
+    """Summary row of every simulated run with its energy per auxiliary [kWh]."""
+    inputs, results = decl_12t
     assert inputs.declaration.version == "vecto-3.0.1" and inputs.declaration.group.group == "2"
     out = {}
-    for r in simulate_vehicle(inputs):
+    for key, r in results.items():
         s = dict(r.summary)
         dt = r.steps[:, 1]
         s["aux_kwh"] = {k: float(np.sum(v * dt)) / 3.6e6 for k, v in r.aux_powers_w.items()}
-        out[(s["mission"], s["loading"])] = s
+        out[key] = s
     return out
+
+
+@pytest.fixture(scope="module")
+def runs(decl_12t):
+    return summaries(decl_12t)
 
 
 def compare(runs) -> list[dict]:
@@ -131,15 +127,9 @@ def markdown_table(runs) -> str:
 
 if __name__ == "__main__":
     import sys
-    from pathlib import Path
     import tempfile
+    from pathlib import Path
 
-    class _F:
-        def __init__(self):
-            self.d = Path(tempfile.mkdtemp())
+    from run_12t import simulate_12t
 
-        def mktemp(self, name):
-            p = self.d / name
-            p.mkdir()
-            return p
-    sys.stdout.write(markdown_table(runs.__wrapped__(_F())) + "\n")
+    sys.stdout.write(markdown_table(summaries(simulate_12t(Path(tempfile.mkdtemp())))) + "\n")
