@@ -239,3 +239,89 @@ def ours_from_steps(steps, fc_map_gh) -> dict:
             "v2": steps[:, K.C_V2], "gear": steps[:, K.C_GEAR].astype(int),
             "n_rpm": 0.5 * (steps[:, K.C_WE1] + steps[:, K.C_WE2]) / RPM, "n2_rpm": steps[:, K.C_WE2] / RPM,
             "fc_map_gh": np.asarray(fc_map_gh, float)}
+
+
+def read_vmap(path: Path = JOB_12T / "12t Delivery Truck.vmap") -> dict[float, dict[float, float]]:
+    """The engine's ``.vmap``: fuel [g/h] by speed [rpm] and torque [N m]."""
+    out: dict[float, dict[float, float]] = {}
+    with open(path, encoding="utf-8-sig", newline="") as f:
+        for r in list(csv.reader(f))[1:]:
+            if r:
+                out.setdefault(float(r[0]), {})[float(r[1])] = float(r[2])
+    return out
+
+
+def cell_diagonal_values(vmap: dict, n_rpm: float, t_nm: float) -> tuple[float, float]:
+    """Linear interpolation of the ``.vmap`` in the rectangle of grid points around ``(n, T)`` on either of
+    its two triangulations: diagonal from (n_lo, T_lo) to (n_hi, T_hi), and from (n_lo, T_hi) to (n_hi, T_lo).
+    NaN, NaN where the four corners are not all map points (the cells along the full-load and motoring rows)."""
+    speeds = sorted(vmap)
+    k = int(np.searchsorted(speeds, n_rpm, side="right")) - 1
+    if k < 0 or k + 1 >= len(speeds):
+        return np.nan, np.nan
+    na, nb = speeds[k], speeds[k + 1]
+    common = sorted(set(vmap[na]) & set(vmap[nb]))
+    m = int(np.searchsorted(common, t_nm, side="right")) - 1
+    if m < 0 or m + 1 >= len(common):
+        return np.nan, np.nan
+    tc, td = common[m], common[m + 1]
+    inner = [t for t in set(vmap[na]) | set(vmap[nb]) if tc < t < td]
+    if inner:
+        return np.nan, np.nan
+    u, w = (n_rpm - na) / (nb - na), (t_nm - tc) / (td - tc)
+    ac, bc, ad, bd = vmap[na][tc], vmap[nb][tc], vmap[na][td], vmap[nb][td]
+    f_main = ac + u * (bc - ac) + w * (bd - bc) if w <= u else ac + w * (ad - ac) + u * (bd - ad)
+    f_anti = (ac + u * (bc - ac) + w * (ad - ac) if u + w <= 1.0
+              else bd + (1.0 - u) * (ad - bd) + (1.0 - w) * (bc - bd))
+    return f_main, f_anti
+
+
+#: Row labels of the table in docs/validation.md, in table order.
+ROW_LABELS = {
+    "map": "fuel map: VECTO's points in the package's map (VECTO 3.0.1 splits every grid cell on the other diagonal)",
+    "end_speed": "engine speed of the step's end (VECTO 3.0.1) instead of the step mean, clutch closed",
+    "clutch_slip": "clutch-slip steps: VECTO's 644.4 / 646.3 rpm and clutch power instead of idle and gearbox torque",
+    "gears": "gear choice: VECTO's steps in the simulation's gear at the same distance and power",
+    "traction_interruptions": "traction interruptions and coasting (neutral while moving)",
+    "approach": "last 30 m before the stops",
+    "standstill": "standstill",
+    "launch": "first 5 m after the stops",
+    "engaged_rest": "rest of the engaged driving",
+}
+
+
+def markdown_rows(res: dict) -> str:
+    """The decomposition table of docs/validation.md: row, fuel [g], [g/km], share of VECTO's FC-Map."""
+    ref, km = res["fuel_vecto_g"], res["distance_m"] / 1000.0
+    lines = ["| cause | fuel [g] | FC-Map [g/km] | of VECTO's FC-Map |", "|---|---|---|---|"]
+    for key, label in ROW_LABELS.items():
+        g = res["rows_g"][key]
+        lines.append(f"| {label} | {g:+.1f} | {g / km:+.3f} | {100 * g / ref:+.3f} % |")
+    tot = res["fuel_ours_g"] - ref
+    lines.append(f"| **sum = ours − VECTO** | {tot:+.1f} | {tot / km:+.3f} | {100 * tot / ref:+.3f} % |")
+    return "\n".join(lines)
+
+
+def urban_reference_decomposition(inputs, result) -> dict:
+    """:func:`decompose` of the simulated urban-delivery reference-load run ``result`` (``MissionResult``)."""
+    from pipeline.models.fuel_map import engine_fuel_rate
+
+    def fuel_rate(n, t):
+        return np.asarray(engine_fuel_rate(inputs.fuel_map, inputs.full_load, n, t)[0], float)
+
+    return decompose(VectoSteps.from_vmod(read_vmod()), ours_from_steps(result.steps, result.fuel_map_g_per_h),
+                     fuel_rate, Driveline.from_job(), cycle_stops())
+
+
+if __name__ == "__main__":
+    import sys
+    import tempfile
+
+    from run_12t import simulate_12t
+
+    inputs, results = simulate_12t(Path(tempfile.mkdtemp()))
+    res = urban_reference_decomposition(inputs, results[("urban-delivery", "reference")])
+    sys.stdout.write(markdown_rows(res) + "\n")
+    for k, v in res.items():
+        if k != "rows_g":
+            sys.stdout.write(f"{k}: {v}\n")
