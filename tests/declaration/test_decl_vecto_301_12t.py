@@ -20,7 +20,8 @@ VSUM_KG = 0.005                 # masses printed with 4 decimals [kg]
 TOL_AUX_POWER = 1e-3            # mean auxiliary power E/t per auxiliary, relative
 TOL_TIME = 0.01                 # cycle time, relative (measured -0.28 ... +0.74 %, docs/validation.md)
 TOL_FC_MAP = 0.01               # FC-Map, relative, long haul and regional delivery (-0.86 ... +0.57 %)
-TOL_FC_MAP_URBAN = 0.02         # FC-Map, urban delivery: measured +1.48 ... +1.65 % (stops, engine speed)
+TOL_FC_MAP_URBAN = 0.02         # FC-Map, urban delivery: measured +1.48 ... +1.65 % (causes measured in
+#                                 test_decl_vecto_301_urban_fc.py: gear choice, traction interruptions, ...)
 TOL_EROLL = 0.02                # rolling-resistance energy, relative
 TOL_EAIR = 0.03                 # air-drag energy, relative (measured -2.1 to -2.5 %)
 #: VECTO 3.0.1 applied one WHTC factor to every mission: FC-WHTCc / FC-Map of each run.

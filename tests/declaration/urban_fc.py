@@ -278,11 +278,13 @@ def cell_diagonal_values(vmap: dict, n_rpm: float, t_nm: float) -> tuple[float, 
 
 #: Row labels of the table in docs/validation.md, in table order.
 ROW_LABELS = {
-    "map": "fuel map: VECTO's points in the package's map (VECTO 3.0.1 splits every grid cell on the other diagonal)",
+    "map": "fuel map: VECTO's points `(n, Tq_eng)` in the package's map",
     "end_speed": "engine speed of the step's end (VECTO 3.0.1) instead of the step mean, clutch closed",
-    "clutch_slip": "clutch-slip steps: VECTO's 644.4 / 646.3 rpm and clutch power instead of idle and gearbox torque",
-    "gears": "gear choice: VECTO's steps in the simulation's gear at the same distance and power",
-    "traction_interruptions": "traction interruptions and coasting (neutral while moving)",
+    "clutch_slip": "clutch-slip steps: 644.4 / 646.3 rpm and the clutch power (VECTO 3.0.1) instead of idle and "
+                   "the gearbox-input torque",
+    "gears": "gear choice: VECTO's steps in the simulation's gear at the same distance and gearbox-input power",
+    "traction_interruptions": "traction interruptions and coasting (neutral while moving, outside the windows "
+                              "below)",
     "approach": "last 30 m before the stops",
     "standstill": "standstill",
     "launch": "first 5 m after the stops",
@@ -298,7 +300,8 @@ def markdown_rows(res: dict) -> str:
         g = res["rows_g"][key]
         lines.append(f"| {label} | {g:+.1f} | {g / km:+.3f} | {100 * g / ref:+.3f} % |")
     tot = res["fuel_ours_g"] - ref
-    lines.append(f"| **sum = ours − VECTO** | {tot:+.1f} | {tot / km:+.3f} | {100 * tot / ref:+.3f} % |")
+    lines.append(f"| **sum: simulation − VECTO 3.0.1** | **{tot:+.1f}** | **{tot / km:+.3f}** "
+                 f"| **{100 * tot / ref:+.3f} %** |")
     return "\n".join(lines)
 
 
