@@ -95,8 +95,11 @@ def test_end_of_step_speed_row(urban):
 def test_row_sizes(urban, key):
     _, res = urban
     assert _share(res, key) == pytest.approx(MEASURED_ROWS_PERCENT[key], abs=TOL_ROW_PP), key
-    rest = sum(_share(res, k) for k in ("standstill", "launch", "engaged_rest"))
-    assert abs(rest) < MAX_RESIDUAL_PERCENT
+
+
+def test_trajectory_residual_is_small(urban):
+    _, res = urban
+    assert abs(sum(_share(res, k) for k in ("standstill", "launch", "engaged_rest"))) < MAX_RESIDUAL_PERCENT
 
 
 def test_gear_row_is_vecto_301_shifting_up_earlier(urban):
