@@ -25,6 +25,8 @@ MAX_RESIDUAL_PERCENT = 0.4
 TOL_APPROACH_IDLE = 0.10
 VSUM_FC_G_PER_KM = 0.005        # FC-Map printed with 2 decimals
 VMOD_PRINT_REL = 1e-4           # .vmod values printed with 4 decimals
+#: spread of the vehicle mass implied per gear by VECTO's accelerating steps (measured 0.9 %)
+TOL_MASS_SPREAD = 0.015
 
 
 @pytest.fixture(scope="module")
@@ -89,6 +91,18 @@ def test_end_of_step_speed_row(urban):
     assert res["closed_steps"] >= 0.98 * engaged
     assert res["closed_steps"] + res["slip_steps"] == engaged
     assert _share(res, "end_speed") < 0.0                 # the end of an accelerating step turns faster
+    # Tq_clutch is the physical gearbox-input torque (VECTO 3.0.1's power is it times the end speed): read so,
+    # every gear's accelerating steps give the same vehicle mass (10.84-10.94 t); read as mean power over the
+    # end speed, the mass would rise in the low gears, where end and mean speed differ most (11.07-12.04 t)
+    masses = U.effective_mass_by_gear(U.read_vmod(), U.Driveline.from_job())
+    assert len(masses) >= 4
+    m_a = [m for m, _ in masses.values()]
+    m_b = [m for _, m in masses.values()]
+    assert max(m_a) / min(m_a) - 1.0 < TOL_MASS_SPREAD
+    assert max(m_b) / min(m_b) - 1.0 > 4.0 * TOL_MASS_SPREAD
+    run = {v["Job [-]"]: v for v in vsum_runs(JOB_12T / "12t Delivery Truck.v3.vsum")}["0-4"]
+    mass = float(run["Mass [kg]"]) + float(run["Loading [kg]"])
+    assert mass < min(m_a) < 1.03 * mass                  # plus the rotating mass of the wheels
 
 
 @pytest.mark.parametrize("key", sorted(MEASURED_ROWS_PERCENT))

@@ -328,3 +328,25 @@ if __name__ == "__main__":
     for k, v in res.items():
         if k != "rows_g":
             sys.stdout.write(f"{k}: {v}\n")
+
+
+def effective_mass_by_gear(d: dict, dl: Driveline) -> dict[int, tuple[float, float]]:
+    """Median vehicle mass [kg] that VECTO 3.0.1's accelerating steps (clutch closed, a > 0.5 m/s², same gear as
+    the step before) imply per gear, ``(m_a, m_b)``: with ``Tq_clutch`` read as the physical gearbox-input torque
+    (``m_a``), and read as the step-mean power over the end speed (``m_b``: torque × end / mean speed). Wheel
+    force = torque × axle and gear ratio / r_dyn less the gearbox and axle loss torque, less the rolling, air and
+    gradient forces (``P / v_mean`` of the ``.vmod``), over the acceleration."""
+    vm = VectoSteps.from_vmod(d)
+    v, a, g = d["v_act [km/h]"] / 3.6, d["acc [m/s^2]"], vm.gear
+    w1, w2 = vm.gear_speeds(dl)
+    prev = np.concatenate([[0], g[:-1]])
+    sel = (g > 0) & (np.abs(vm.n_rpm - w2 / RPM) <= 0.01 * vm.n_rpm) & (prev == g) & (a > 0.5) & (v > 1.0)
+    k = dl.axle * dl.ratios[g] / dl.r_dyn_m
+    wm = 0.5 * (w1 + w2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        loss_t = (d["Ploss GB [kW]"] + d["Ploss Diff [kW]"]) * 1e3 / wm
+        f_res = (d["Proll [kW]"] + d["Pair [kW]"] + d["Pgrad [kW]"]) * 1e3 / v
+        m_a = ((vm.tq_clutch - loss_t) * k - f_res) / a
+        m_b = ((vm.tq_clutch * w2 / wm - loss_t) * k - f_res) / a
+    return {int(x): (float(np.median(m_a[sel & (g == x)])), float(np.median(m_b[sel & (g == x)])))
+            for x in np.unique(g[sel])}
