@@ -20,7 +20,8 @@ VSUM_KG = 0.005                 # masses printed with 4 decimals [kg]
 TOL_AUX_POWER = 1e-3            # mean auxiliary power E/t per auxiliary, relative
 TOL_TIME = 0.01                 # cycle time, relative (measured -0.28 ... +0.74 %, docs/validation.md)
 TOL_FC_MAP = 0.01               # FC-Map, relative, long haul and regional delivery (-0.86 ... +0.57 %)
-TOL_FC_MAP_URBAN = 0.02         # FC-Map, urban delivery: measured +1.48 ... +1.65 % (stops, engine speed)
+TOL_FC_MAP_URBAN = 0.02         # FC-Map, urban delivery: measured +1.48 ... +1.65 % (causes measured in
+#                                 test_decl_vecto_301_urban_fc.py: gear choice, traction interruptions, ...)
 TOL_EROLL = 0.02                # rolling-resistance energy, relative
 TOL_EAIR = 0.03                 # air-drag energy, relative (measured -2.1 to -2.5 %)
 #: VECTO 3.0.1 applied one WHTC factor to every mission: FC-WHTCc / FC-Map of each run.
@@ -31,26 +32,22 @@ def _loading(run):
     return float(run["Loading [kg]"])
 
 
-@pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    from pipeline.sim.core import simulate_vehicle
-    from pipeline.sim.inputs import load_vehicle_inputs
-    from pipeline.sim.lab_artifacts import build_lab_artifacts
-    from pipeline.vecto_import import import_vecto_job
-
-    tmp = tmp_path_factory.mktemp("decl-12t")
-    import_vecto_job(JOB_12T / "12t Delivery Truck.vecto", tmp / "inputs")
-    p = build_lab_artifacts(tmp / "inputs", tmp / "art", vehicle_id="12t-Delivery-Truck")
-    inputs = load_vehicle_inputs(p["vehicle"], p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
-                                 {k: str(v) for k, v in p["cycles"].items()})
+def summaries(decl_12t) -> dict:
+    """Summary row of every simulated run with its energy per auxiliary [kWh]."""
+    inputs, results = decl_12t
     assert inputs.declaration.version == "vecto-3.0.1" and inputs.declaration.group.group == "2"
     out = {}
-    for r in simulate_vehicle(inputs):
+    for key, r in results.items():
         s = dict(r.summary)
         dt = r.steps[:, 1]
         s["aux_kwh"] = {k: float(np.sum(v * dt)) / 3.6e6 for k, v in r.aux_powers_w.items()}
-        out[(s["mission"], s["loading"])] = s
+        out[key] = s
     return out
+
+
+@pytest.fixture(scope="module")
+def runs(decl_12t):
+    return summaries(decl_12t)
 
 
 def compare(runs) -> list[dict]:
@@ -131,15 +128,9 @@ def markdown_table(runs) -> str:
 
 if __name__ == "__main__":
     import sys
-    from pathlib import Path
     import tempfile
+    from pathlib import Path
 
-    class _F:
-        def __init__(self):
-            self.d = Path(tempfile.mkdtemp())
+    from run_12t import simulate_12t
 
-        def mktemp(self, name):
-            p = self.d / name
-            p.mkdir()
-            return p
-    sys.stdout.write(markdown_table(runs.__wrapped__(_F())) + "\n")
+    sys.stdout.write(markdown_table(summaries(simulate_12t(Path(tempfile.mkdtemp())))) + "\n")
