@@ -52,6 +52,9 @@ IDLE_S = 20.0
 #: Environment variables read when modules are imported: part of the server's identity.
 KEY_PREFIXES = ("NUMBA_", "HDV_CO2_", "PYTHON", "OPENBLAS_", "OMP_", "MKL_", "NUMEXPR_", "ARROW_", "JE_",
                 "MPL", "LC_", "LANG", "TZ")
+#: Variables of the prefixes above that are read when a job runs, not at import: not part of the identity
+#: (the enabling switch, the study's roots of :mod:`pipeline.provenance`, the statistics file).
+KEY_EXCLUDED = (ENV, "HDV_CO2_INPUTS", "HDV_CO2_RESULTS")
 #: Set in the server before it imports anything: no helper threads that a ``fork()`` would lose.
 SINGLE_THREADED = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
                    "NUMEXPR_MAX_THREADS": "1", "NUMEXPR_NUM_THREADS": "1",
@@ -88,7 +91,7 @@ def server_key(environ=None) -> str:
     h = hashlib.sha256()
     h.update(f"{sys.executable}\0{sys.version}\0{os.getuid()}\0".encode())
     for k in sorted(env):
-        if k.startswith(KEY_PREFIXES) and k != ENV:
+        if k.startswith(KEY_PREFIXES) and k not in KEY_EXCLUDED:
             h.update(f"{k}={env[k]}\0".encode())
     for root in _package_dirs():
         for dirpath, dirnames, filenames in os.walk(root):
@@ -232,6 +235,16 @@ def _preload() -> None:
     from .sim import aot
 
     aot.kernel_entry()
+    # the caches every job fills the same way: JSON Schemas of the YAML inputs, compiled report templates
+    from .io.yamlschema import json_schema
+    from .report.render import environment
+    from .schemas import SCHEMA_DIR
+
+    for schema in sorted(SCHEMA_DIR.glob("*.schema.yaml")):
+        json_schema(schema.name[: -len(".schema.yaml")])
+    env = environment()
+    for template in env.list_templates(extensions=["j2"]):
+        env.get_template(template)
     # fonts and text layout caches: the first figure of a report would otherwise pay for them
     from matplotlib.figure import Figure
 

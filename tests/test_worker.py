@@ -24,6 +24,11 @@ def test_key_follows_import_time_environment_not_the_rest():
     k = worker.server_key(base)
     assert worker.server_key(dict(base, HOME="/elsewhere", SNAKEMAKE_X="1")) == k
     assert worker.server_key(dict(base, **{worker.ENV: "1"})) == k
+    # the study's roots are read when a job runs: one server serves every study of the installation
+    assert worker.server_key(dict(base, HDV_CO2_INPUTS="/a", HDV_CO2_RESULTS="/b")) == k
+    from pipeline.provenance import INPUTS_ROOT_ENV, RESULTS_ROOT_ENV
+
+    assert {INPUTS_ROOT_ENV, RESULTS_ROOT_ENV} <= set(worker.KEY_EXCLUDED)
     assert worker.server_key(dict(base, NUMBA_DISABLE_JIT="1")) != k
     assert worker.server_key(dict(base, HDV_CO2_KERNEL="jit")) != k
     assert worker.server_key(dict(base, OMP_NUM_THREADS="4")) != k

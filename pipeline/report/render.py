@@ -11,6 +11,8 @@ Filters used by the templates:
 """
 from __future__ import annotations
 
+import functools
+
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -58,8 +60,10 @@ class Figure:
     data: dict[str, str] = field(default_factory=dict)
 
 
+@functools.lru_cache(maxsize=None)
 def environment() -> jinja2.Environment:
-    """The reports' Jinja2 environment (templates of ``pipeline/report/templates``, autoescape on)."""
+    """The reports' Jinja2 environment (templates of ``pipeline/report/templates``, autoescape on; one per
+    process, so a template is compiled once - Jinja2 recompiles a template whose file changed)."""
     env = jinja2.Environment(
         loader=jinja2.PackageLoader("pipeline.report", "templates"),
         autoescape=True,
