@@ -62,6 +62,16 @@ $defs:
               charges at capacity in overrun (braking, coasting, motoring), relieves the engine in traction
               (seed §4.3.4.3)
           efficiency: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "used when the vehicle has no alternator map"}
+          count:
+            type: integer
+            minimum: 1
+            maximum: 6
+            default: 1
+            description: >
+              identical alternators of the vehicle's alternator type (alternators/<alternator>/), driven from
+              the crankshaft with its pulley ratio and belt, in parallel on the bus and sharing the output
+              equally (city buses carry two or three): output capacity count x the single capacity, loss
+              count x the single loss at 1/count of the output
       battery:
         type: object
         additionalProperties: false

@@ -150,6 +150,18 @@ class _Tables:
         return np.concatenate(self.parts) if self.parts else np.zeros(1)
 
 
+def alternator_count(alternator_spec: Mapping | None) -> int:
+    """Number of identical alternators of the electrical system (``alternator.count``, default 1).
+
+    ``k`` machines of one type on one belt drive (same pulley ratio and belt efficiency), in parallel on the
+    bus with equal current sharing (the same regulated voltage): each delivers ``P / k``, so the set's loss is
+    ``P_loss,k(n, P) = k * P_loss,1(n, P / k)`` -- its friction, windage, iron and excitation losses ``k`` times
+    those of one machine, its copper and rectifier losses those of one machine at ``1/k`` of the current, summed
+    -- and its output capacity ``k * U * I_max(n)`` (ISO 8854:2012 §5.6 map and maximum current of one
+    machine, seed §4.3.4.1)."""
+    return int((alternator_spec or {}).get("count", 1))
+
+
 def _curve_from(spec: Mapping, table_key: str, value_key: str, default: float) -> tuple[np.ndarray, np.ndarray]:
     tab = spec.get(table_key)
     if tab:
@@ -175,18 +187,21 @@ def _electrical_row(spec: Mapping, tables: _Tables, demand_w: float, alternator_
     cp[CM.E_SMART] = 1.0 if alt.get("strategy", "conventional") == "smart" else 0.0
     cp[CM.E_MAP] = -1.0
     cp[CM.E_CAP] = -1.0
+    k = alternator_count(alt)
     if alternator_map is not None:
-        cp[CM.E_MAP] = tables.add(alternator_map.speeds_rpm, alternator_map.electrical_powers_w,
-                                  alternator_map.loss_w)
+        # k identical machines sharing the output: loss_k(n, P) = k loss_1(n, P / k) is the single map with its
+        # power axis and its losses scaled by k (exact under the bilinear interpolation); capacity k x single
+        cp[CM.E_MAP] = tables.add(alternator_map.speeds_rpm, k * alternator_map.electrical_powers_w,
+                                  k * alternator_map.loss_w)
         cp[CM.E_MAP_NS] = alternator_map.speeds_rpm.size
         cp[CM.E_MAP_NP] = alternator_map.electrical_powers_w.size
         if alternator_map.capacity_w is not None:
-            cp[CM.E_CAP] = tables.add(alternator_map.speeds_rpm, alternator_map.capacity_w)
+            cp[CM.E_CAP] = tables.add(alternator_map.speeds_rpm, k * alternator_map.capacity_w)
             cp[CM.E_CAP_N] = alternator_map.speeds_rpm.size
     if max_current:
         # declared output capacity U_reg x I_max(n) (alternator.yaml) in place of the ISO 8854 maximum currents
         tab = np.asarray(max_current, float).reshape(-1, 2)
-        cp[CM.E_CAP] = tables.add(tab[:, 0], tab[:, 1] * float(voltage_v))
+        cp[CM.E_CAP] = tables.add(tab[:, 0], k * tab[:, 1] * float(voltage_v))
         cp[CM.E_CAP_N] = tab.shape[0]
     batt = spec.get("battery")
     st = np.zeros(CM.N_STATE)
@@ -235,7 +250,8 @@ def build_components(vehicle: Mapping, mission_profile: str, engine_electric_pow
     alternator is the vehicle's (``alternator:`` id: ISO 8854 map and capacity from the lab artifact, pulley
     ratio, belt efficiency and an optional declared capacity ``max_current`` x ``regulated_voltage_v`` from
     ``alternator.yaml``); without a map the generic efficiency is used and the capacity is unlimited unless
-    declared.  Components feeding the electrical bus are evaluated before the electrical system,
+    declared; ``alternator.count`` identical machines of that type share the output (:func:`alternator_count`).
+    Components feeding the electrical bus are evaluated before the electrical system,
     which balances the bus: the WHR unit (``whr:`` of the vehicle, with its tables ``whr_tables`` from
     :func:`pipeline.models.whr_mission.load_whr_tables`) comes first.
     """

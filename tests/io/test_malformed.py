@@ -336,6 +336,12 @@ STAGE_CASES = [
     StageCase("battery_capacity_zero", "simulate", "vehicle_battery_capacity_zero.yaml", None,
               (E("vehicle_battery_capacity_zero.yaml", "components[0].battery.capacity_ah > 0", None,
                  "components[0].battery.capacity_ah", "0 (line 105)"),)),
+    StageCase("alternator_count_zero", "simulate", "vehicle_alternator_count_zero.yaml", None,
+              (E("vehicle_alternator_count_zero.yaml", "components[0].alternator.count >= 1", None,
+                 "components[0].alternator.count", "0 (line 103)"),)),
+    StageCase("alternator_count_not_integer", "simulate", "vehicle_alternator_count_not_integer.yaml", None,
+              (E("vehicle_alternator_count_not_integer.yaml", "components[0].alternator.count is of type integer",
+                 None, "components[0].alternator.count", "2.5 (line 105)"),)),
     StageCase("alternator_max_current_not_increasing", "simulate-alternator",
               "alternator_max_current_speeds_not_increasing.yaml", None,
               (E("alternator_max_current_speeds_not_increasing.yaml", "max_current: alternator speeds strictly "

@@ -80,6 +80,27 @@ def test_alternator_crank_power_equals_the_auxiliary_model(example_inputs):
         assert outs[6] == pytest.approx(1300.0 - float(aux.supplied_power_w(rpm)), abs=1e-9)
 
 
+def test_several_alternators_share_the_output(example_inputs):
+    """``alternator.count: 3``: three machines of the vehicle's type each deliver a third of the demand, so the
+    crank power is three times one alternator's (today's auxiliary model) at a third of the demand, and the
+    capacity three times one machine's."""
+    inp = _electrical_vehicle(example_inputs, constant_power_w=4800.0, alternator={"count": 3})
+    comps = build_components(inp.vehicle, "long-haul", 0.0, inp.alternator_map, inp.alternator, K.N_COL)
+    one = AlternatorAuxiliary("alt", 1600.0, inp.alternator_map, inp.alternator["pulley_ratio"],
+                              inp.alternator["belt_efficiency"])
+    for rpm in (600.0, 733.3, 1000.0, 1234.5, 1800.0):
+        w = rpm * 2 * math.pi / 60
+        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0, math.nan)
+        pc, pb, outs, st = CM.electrical_step(comps.cpar[0], comps.ctab, comps.cst[0], op, 0.0)
+        cap_one = float(inp.alternator_map.output_capacity_w(rpm * inp.alternator["pulley_ratio"]))
+        if 1600.0 <= cap_one:
+            assert pc == pytest.approx(3.0 * float(one._crank_power(rpm)), rel=1e-12)
+            assert outs[6] == 0.0
+        else:  # above three machines' capacity: the shortfall is 4800 W - 3 x one machine's capacity
+            assert outs[1] == pytest.approx(3.0 * cap_one, rel=1e-12)
+            assert outs[6] == pytest.approx(4800.0 - 3.0 * cap_one, rel=1e-12)
+
+
 def _long_haul(inputs):
     return [s for s in run_specs(inputs.vehicle) if s.mission_profile == "long-haul"][0]
 
