@@ -72,25 +72,43 @@ variants:
   citybus-12m-led:
     base: citybus-12m
     description: LED instead of bulb and halogen lamps in the consumer list (seed §4.3.4.1, Table 1)
-    overrides:
-      components.0.consumers.0.power_w: 25.0     # low beam, 70 W halogen -> 25 W LED
-      components.0.consumers.1.power_w: 1.5      # position and marker lamps, 10 W -> 1.5 W
-      components.0.consumers.2.power_w: 4.0      # stop lamps, 21 W -> 4 W
-      components.0.consumers.3.power_w: 4.0      # direction indicators, 21 W -> 4 W
-      components.0.consumers.4.power_w: 16.0     # saloon lighting, 36 W fluorescent -> 16 W LED
-      components.0.consumers.5.power_w: 20.0     # destination displays, 60 W -> 20 W
+    overrides:  # the lighting rows of the consumer list (the first 15), bulb/halogen -> LED single power
+      components.0.consumers.0.power_w: 25.0        # headlamps-low-beam, 70 W -> 25 W
+      components.0.consumers.1.power_w: 25.0        # headlamps-high-beam, 70 W -> 25 W
+      components.0.consumers.2.power_w: 25.0        # front-fog-lamps, 70 W -> 25 W
+      components.0.consumers.3.power_w: 2.0         # front-turn-signal-lamps, 21 W -> 2 W
+      components.0.consumers.4.power_w: 0.9         # front-corner-marker-lamps, 5 W -> 0.9 W
+      components.0.consumers.5.power_w: 0.5         # front-clearance-lamps, 5 W -> 0.5 W
+      components.0.consumers.6.power_w: 5.5         # daytime-running-lamps, 21 W -> 5.5 W
+      components.0.consumers.7.power_w: 2.0         # side-turn-signal-lamps, 21 W -> 2 W
+      components.0.consumers.8.power_w: 1.0         # side-marker-lamps, 5 W -> 1 W
+      components.0.consumers.9.power_w: 0.5         # rear-position-and-clearance-lamps, 5 W -> 0.5 W
+      components.0.consumers.10.power_w: 4.0        # stop-lamps, 21 W -> 4 W
+      components.0.consumers.11.power_w: 2.0        # rear-turn-signal-lamps, 21 W -> 2 W
+      components.0.consumers.12.power_w: 1.0        # licence-plate-lamps, 5 W -> 1 W
+      components.0.consumers.13.power_w: 16.0       # saloon-lighting, 36 W -> 16 W
+      components.0.consumers.14.power_w: 20.0       # destination-displays, 60 W -> 20 W
   citybus-12m-alt-hi-eff:
     base: citybus-12m
-    description: high-efficiency alternator with toothed belt (seed §4.3.4.2)
+    description: high-efficiency alternators (all three) with toothed belt (seed §4.3.4.2)
     overrides:
-      alternator: alt-hi-eff
+      alternator: alt-bus-hi-eff
   citybus-12m-smart-alternator:
     base: citybus-12m
     description: smart alternator charging the battery in overrun and relieving the engine in traction (seed §4.3.4.3)
     overrides:
       components.0.alternator.strategy: smart
-      # the battery supplies the traction demand down to 62 % SOC, recharged in overrun at alternator capacity
-      components.0.strategy: {traction_battery_share_soc: [0.62, 0.7], recharge_below_soc: 0.62}
+      # buffer battery sized for the strategy: in overrun the three alternators' surplus over the demand
+      # (3-7 kW) exceeds what the lead-acid pair accepts (3 kW); a 24 V / 200 A h lithium-iron-phosphate pack
+      # accepts 1 C (5.2 kW), cycles over 0.3-0.9 SOC, 26.2 V open-circuit, 10 mOhm
+      components.0.battery: {capacity_ah: 200.0, soc_min: 0.3, soc_max: 0.9, soc_initial: 0.6,
+                             open_circuit_voltage_v: 26.2, internal_resistance_ohm: 0.01,
+                             max_charge_power_w: 5200.0, max_discharge_power_w: 5200.0}
+      # the battery supplies the stops' demand above 40 % SOC and a share of the traction demand rising from 0
+      # at 50 % to 1 at 70 % SOC; below 40 % the alternators recharge it in traction
+      components.0.strategy: {traction_battery_share_soc: [0.5, 0.7], recharge_below_soc: 0.4}
+      # the strategy moves the SOC: the mission is repeated from its end SOC until |dSOC| <= 0.1 %
+      components.0.charge_balance: iterate
   citybus-12m-orc:
     base: citybus-12m
     description: ORC with generator feeding the electrical system, downstream of the after-treatment (seed §4.2.2)

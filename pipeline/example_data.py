@@ -8,8 +8,9 @@ set of raw component files and vehicle data in the formats of ``docs/architectur
   ``exhaust_map.csv``;
 - ``gearboxes/amt12/`` and ``gearboxes/amt12-dd/``: a 12-speed AMT with axle (and a down-speeding
   variant with a longer axle ratio): ``gearbox.yaml``, ``loss_tests.csv``;
-- ``alternators/alt-std/`` and ``alternators/alt-hi-eff/``: ISO 8854:2012 §5.6 points and
-  ``alternator.yaml``;
+- ``alternators/alt-std/`` and ``alternators/alt-hi-eff/`` (28 V / 110 A, the tractor's) and
+  ``alternators/alt-bus-std/`` and ``alternators/alt-bus-hi-eff/`` (28 V / 150 A, the city bus's): ISO 8854:2012
+  §5.6 points and ``alternator.yaml``;
 - ``whr/orc1/``: an ORC unit measured on an oil-burner bench (seed §4.2.4): ``burner_bench.csv``,
   ``whr.yaml``;
 - ``cycles/``: the mission cycles ``long-haul``, ``regional-delivery`` and ``urban-delivery``, which are
@@ -543,6 +544,22 @@ ALT_STD = AlternatorParams(name="Synthetic 28 V / 110 A alternator, standard eff
 ALT_HI_EFF = AlternatorParams(name="Synthetic 28 V / 110 A alternator, high efficiency, toothed belt",
                               pulley_ratio=3.0, belt_efficiency=0.98, c_fw1_w=14.0, c_fw2_w=1.4, c_fe_w=14.0,
                               resistance_ohm=0.11, rectifier_drop_v=0.8, excitation_w=40.0)
+#: The city bus's alternator type, 28 V / 150 A (heavy-duty bus alternators are 28 V machines of 100-150 A;
+#: a 12 m city bus carries two or three of them): the loss terms of the 110 A machines scaled to the larger
+#: machine (friction, windage, iron and excitation x 4/3, winding resistance x 0.7, i.e. the same current
+#: density), so that its efficiencies match the 110 A machine of the same technology.
+BUS_ALTERNATOR_MAX_CURRENT = ((1800.0, 90.0), (3000.0, 135.0), (6000.0, 150.0))
+ALT_BUS_STD = AlternatorParams(name="Synthetic 28 V / 150 A bus alternator, standard efficiency, V-belt",
+                               pulley_ratio=3.0, belt_efficiency=0.95, c_fw1_w=40.0, c_fw2_w=4.0, c_fe_w=33.0,
+                               resistance_ohm=0.14, rectifier_drop_v=2.0, excitation_w=90.0,
+                               max_current=BUS_ALTERNATOR_MAX_CURRENT)
+ALT_BUS_HI_EFF = AlternatorParams(name="Synthetic 28 V / 150 A bus alternator, high efficiency, toothed belt",
+                                  pulley_ratio=3.0, belt_efficiency=0.98, c_fw1_w=19.0, c_fw2_w=1.9, c_fe_w=19.0,
+                                  resistance_ohm=0.08, rectifier_drop_v=0.8, excitation_w=50.0,
+                                  max_current=BUS_ALTERNATOR_MAX_CURRENT)
+#: Every alternator type of the example: id -> parameters.
+ALTERNATORS = {"alt-std": ALT_STD, "alt-hi-eff": ALT_HI_EFF, "alt-bus-std": ALT_BUS_STD,
+               "alt-bus-hi-eff": ALT_BUS_HI_EFF}
 #: ISO 8854 points: speeds [rpm] x fractions of the maximum current at that speed.
 ISO_SPEEDS_RPM = (1800.0, 3000.0, 6000.0)
 ISO_CURRENT_FRACTIONS = (0.25, 0.5, 0.9)
@@ -1108,29 +1125,76 @@ def vehicle_data() -> dict:
     }
 
 
-#: Consumer list of the example city bus (seed §4.3.4.1, Table 1: P_effect = quantity x P_single x usage):
-#: name -> (quantity, bulb/halogen power [W], LED power [W], usage).  Bulb powers are the usual 24 V lamp
-#: ratings (H7 70 W low beam as in seed Table 1, P21W stop and indicator lamps, R10W/C5W position and marker
-#: lamps, 36 W fluorescent tubes for the saloon); LED powers are typical replacement modules.
-BUS_CONSUMERS = {
-    "low-beam": (2, 70.0, 25.0, 0.5),
-    "position-and-marker-lamps": (16, 10.0, 1.5, 1.0),
+#: Lighting of the example city bus (seed §4.3.4.1, Table 1: P_effect = quantity x P_single x usage):
+#: name -> (quantity, bulb/halogen power [W], LED power [W], usage).  The front and side lamps are the rows of
+#: seed Table 1 with its quantities, usage factors and bulb and LED powers, except the side marker lamps: eight
+#: on a 12 m bus (UN R48: at most 3 m apart) instead of Table 1's two.  The rear lamps, not in Table 1, use the
+#: same lamp types (P21W stop and turn lamps, R5W position and licence-plate lamps) and LED powers of the
+#: same order; the saloon has 18 fluorescent tubes of 36 W (LED strips of 16 W), lit whenever the bus is in
+#: service; three destination displays (front, side, rear) of 60 W (LED 20 W).
+BUS_LIGHTING = {
+    "headlamps-low-beam": (2, 70.0, 25.0, 0.5),
+    "headlamps-high-beam": (2, 70.0, 25.0, 0.25),
+    "front-fog-lamps": (2, 70.0, 25.0, 0.05),
+    "front-turn-signal-lamps": (2, 21.0, 2.0, 0.05),
+    "front-corner-marker-lamps": (2, 5.0, 0.9, 0.5),
+    "front-clearance-lamps": (2, 5.0, 0.5, 0.5),
+    "daytime-running-lamps": (2, 21.0, 5.5, 0.5),
+    "side-turn-signal-lamps": (2, 21.0, 2.0, 0.05),
+    "side-marker-lamps": (8, 5.0, 1.0, 0.5),
+    "rear-position-and-clearance-lamps": (4, 5.0, 0.5, 0.5),
     "stop-lamps": (3, 21.0, 4.0, 0.25),
-    "direction-indicators": (6, 21.0, 4.0, 0.08),
+    "rear-turn-signal-lamps": (2, 21.0, 2.0, 0.05),
+    "licence-plate-lamps": (2, 5.0, 1.0, 0.5),
     "saloon-lighting": (18, 36.0, 16.0, 1.0),
     "destination-displays": (3, 60.0, 20.0, 1.0),
 }
-#: Electrical power of the bus besides the lighting: engine and vehicle control units, door drives, ticketing
-#: and passenger information, radio (constant over the mission); sized so that the example's single 110 A
-#: alternator supplies the whole demand also at idle (real city buses carry two or three alternators and
-#: several kW of HVAC blowers). [W]
-BUS_CONSTANT_ELECTRICAL_W = 500.0
+#: The bus's other electrical consumers (seed §4.3.4.1 names air conditioning, heating, wipers, audio system
+#: and bus displays besides the lighting, without table values): name -> (quantity, power [W], usage as a mean
+#: over the year and the day).  HVAC: four 250 W evaporator/saloon blowers of the roof unit (ventilation all
+#: year, cooling in summer, the heating air in winter: 60 %), two 300 W condenser fans (air-conditioning
+#: season, 30 %), the driver's climate and defroster blower, six 40 W floor-convector fans (heating season,
+#: 40 %) and the heating circuit's circulation pump; one wiper motor; three electric door drives of 300 W
+#: moving some 5 % of the time (about 6 s per door and stop); ticketing (driver's ticket machine and four
+#: validators), passenger information (two saloon screens), on-board computer with radio and vehicle-location
+#: unit, video surveillance: the equipment of a 12 m city bus in regular service.
+BUS_OTHER_CONSUMERS = {
+    "hvac-saloon-blowers": (4, 250.0, 0.6),
+    "hvac-condenser-fans": (2, 300.0, 0.3),
+    "driver-climate-and-defroster-blower": (1, 250.0, 0.6),
+    "floor-convector-fans": (6, 40.0, 0.4),
+    "heating-circulation-pump": (1, 120.0, 0.5),
+    "wiper-motor": (1, 200.0, 0.15),
+    "door-drives": (3, 300.0, 0.05),
+    "ticket-machine": (1, 100.0, 1.0),
+    "ticket-validators": (4, 25.0, 1.0),
+    "passenger-information-screens": (2, 40.0, 1.0),
+    "on-board-computer-and-radio": (1, 120.0, 1.0),
+    "video-surveillance": (1, 60.0, 1.0),
+}
+#: Basic power demand of the bus besides the consumer list: engine, gearbox, brake and body control units,
+#: sensors and actuators, cockpit instruments (seed §4.3.4.1, "basic power demand of the vehicle"), about
+#: 21 A at 28 V. [W]
+BUS_CONSTANT_ELECTRICAL_W = 600.0
+#: Alternators of the bus: three of type alt-bus-std (3 x 150 A).  At idle (600 rpm, 1800 rpm at the
+#: alternator) three machines deliver some 6.8 kW; the bus needs 4.1-4.3 kW on a summer evening (air
+#: conditioning at full power, lamps on) or a winter evening (heating blowers, wiper, lamps), which two machines
+#: (4.5 kW) would cover without a margin to recharge the battery at the stops.
+BUS_ALTERNATOR_COUNT = 3
 
 
 def bus_consumers(led: bool = False) -> list[dict]:
-    """Consumer list of the example city bus with bulb/halogen (default) or LED lighting."""
-    return [{"name": name, "quantity": q, "power_w": led_w if led else bulb_w, "usage": use}
-            for name, (q, bulb_w, led_w, use) in BUS_CONSUMERS.items()]
+    """Consumer list of the example city bus with bulb/halogen (default) or LED lighting: the lighting rows
+    (:data:`BUS_LIGHTING`, in this order, first), then the other consumers (:data:`BUS_OTHER_CONSUMERS`)."""
+    rows = [{"name": name, "quantity": q, "power_w": led_w if led else bulb_w, "usage": use}
+            for name, (q, bulb_w, led_w, use) in BUS_LIGHTING.items()]
+    return rows + [{"name": name, "quantity": q, "power_w": w, "usage": use}
+                   for name, (q, w, use) in BUS_OTHER_CONSUMERS.items()]
+
+
+def bus_electrical_demand_w(led: bool = False) -> float:
+    """Mean electrical demand of the example city bus: constant power plus the consumer list. [W]"""
+    return BUS_CONSTANT_ELECTRICAL_W + sum(c["quantity"] * c["power_w"] * c["usage"] for c in bus_consumers(led))
 
 
 def bus_vehicle_data() -> dict:
@@ -1158,7 +1222,7 @@ def bus_vehicle_data() -> dict:
         "engine": "e325",
         "gearbox": "amt12",
         "axle_ratio": 4.1,
-        "alternator": "alt-std",
+        "alternator": "alt-bus-std",
         "shift": {
             "traction_interruption_s": 1.0, "torque_reserve": 0.2, "skip_gears": True, "early_upshift": True,
             "upshift_after_downshift_delay_s": 6.0, "downshift_after_upshift_delay_s": 6.0,
@@ -1172,7 +1236,7 @@ def bus_vehicle_data() -> dict:
         "components": [{
             "type": "electrical-system", "name": "electrical", "constant_power_w": BUS_CONSTANT_ELECTRICAL_W,
             "consumers": bus_consumers(led=False),
-            "alternator": {"strategy": "conventional"},
+            "alternator": {"strategy": "conventional", "count": BUS_ALTERNATOR_COUNT},
             "battery": {"capacity_ah": 225.0, "soc_min": 0.6, "soc_max": 0.9, "soc_initial": 0.75,
                         "open_circuit_voltage_v": 25.6, "internal_resistance_ohm": 0.02,
                         "max_charge_power_w": 3000.0, "max_discharge_power_w": 3000.0},
@@ -1315,7 +1379,7 @@ def build_example() -> dict[str, bytes]:
 
     # ---- alternators
     alt_eta = {}
-    for aid, ap in (("alt-std", ALT_STD), ("alt-hi-eff", ALT_HI_EFF)):
+    for aid, ap in ALTERNATORS.items():
         iso = iso8854_rows(ap)
         eta = [u * i / (_r(t, 3) * n * math.pi / 30.0) for n, i, u, t in iso]
         alt_eta[aid] = (min(eta), max(eta))
@@ -1419,14 +1483,22 @@ def readme_text(facts: dict, p: EngineParams, a: AirPathParams, w: WhtcParams, w
     alt_rows = "\n".join(
         f"| `{aid}` | {ap.name} | {ap.pulley_ratio} | {ap.belt_efficiency} | {ap.c_fw1_w:g} / {ap.c_fw2_w:g} | "
         f"{ap.c_fe_w:g} | {ap.resistance_ohm:g} | {ap.rectifier_drop_v:g} | {ap.excitation_w:g} |"
-        for aid, ap in (("alt-std", ALT_STD), ("alt-hi-eff", ALT_HI_EFF)))
+        for aid, ap in ALTERNATORS.items())
     flows = ", ".join(f"{v:g} m³/s (λ = {lam:g})" for v, lam in wh.flows)
     bus, tg = f["bus"], f["teg"]
     bus_axles = "\n".join(
         f"| {i} | {ax['tyre']} | {'yes' if ax['twin_tyres'] else 'no'} | {ax['rrc_iso']:.4f} | {ax['fz_iso_n']:.0f} | "
         f"{ax['load_share']:.4f} | {ax['wheel_inertia_kgm2']:.1f} |" for i, ax in enumerate(bus["axles"]))
-    bus_cons = "\n".join(f"| {name} | {q} | {b:g} | {l:g} | {u:g} |" for name, (q, b, l, u) in BUS_CONSUMERS.items())
-    bus_demand = BUS_CONSTANT_ELECTRICAL_W + sum(q * b * u for q, b, _l, u in BUS_CONSUMERS.values())
+    bus_cons = "\n".join(f"| {name} | {q} | {b:g} | {l:g} | {u:g} | {q * b * u:g} / {q * l * u:g} |"
+                         for name, (q, b, l, u) in BUS_LIGHTING.items())
+    bus_other = "\n".join(f"| {name} | {q} | {w:g} | {u:g} | {q * w * u:g} |"
+                          for name, (q, w, u) in BUS_OTHER_CONSUMERS.items())
+    bus_demand, bus_demand_led = bus_electrical_demand_w(), bus_electrical_demand_w(led=True)
+    bus_light = sum(q * b * u for q, b, _l, u in BUS_LIGHTING.values())
+    bus_light_led = sum(q * led * u for q, _b, led, u in BUS_LIGHTING.values())
+    bus_rest = sum(q * w * u for q, w, u in BUS_OTHER_CONSUMERS.values())
+    bus_cap = [(n, BUS_ALTERNATOR_COUNT * 0.9 * i * ALT_BUS_STD.voltage_v / 1e3) for n, i in BUS_ALTERNATOR_MAX_CURRENT]
+    bus_batt = bus["components"][0]["battery"]
     teg_lo, teg_hi = (float(teg_electrical_efficiency(t, tg)) for t in (wh.temperatures_c[0], wh.temperatures_c[-1]))
     return f"""# Example input data set
 
@@ -1456,8 +1528,10 @@ inputs/
   engines/e325/        engine.yaml, full_load.csv, fuel_map.csv, exhaust_map.csv, whtc.csv, whtc_measured.csv
   gearboxes/amt12/     gearbox.yaml, loss_tests.csv         (baseline, axle 2.64)
   gearboxes/amt12-dd/  gearbox.yaml, loss_tests.csv         (variant: down-speeding axle 2.53)
-  alternators/alt-std/     iso8854_points.csv, alternator.yaml   (baseline)
+  alternators/alt-std/     iso8854_points.csv, alternator.yaml   (baseline, tractor: 28 V / 110 A)
   alternators/alt-hi-eff/  iso8854_points.csv, alternator.yaml   (variant)
+  alternators/alt-bus-std/     iso8854_points.csv, alternator.yaml   (baseline, city bus: 28 V / 150 A, three)
+  alternators/alt-bus-hi-eff/  iso8854_points.csv, alternator.yaml   (variant)
   whr/orc1/            burner_bench.csv, whr.yaml   (organic Rankine cycle)
   whr/teg1/            burner_bench.csv, whr.yaml   (thermoelectric generator)
   cycles/              long-haul.vdri, regional-delivery.vdri, urban-delivery.vdri, urban-bus.vdri
@@ -1550,7 +1624,7 @@ Test grid: gears {', '.join(str(x) for x in GEAR_TEST_SPEEDS_RPM)} rpm × {', '.
 axle {', '.join(str(x) for x in AXLE_TEST_SPEEDS_RPM)} rpm × {', '.join(str(x) for x in AXLE_TEST_TORQUES_NM)} N·m.
 Outside this grid the lab stage extrapolates by its documented rule.
 
-## alternators/alt-std and alternators/alt-hi-eff
+## alternators/alt-std, alt-hi-eff (tractor) and alt-bus-std, alt-bus-hi-eff (city bus)
 
 | file | columns [unit] | content |
 |---|---|---|
@@ -1558,9 +1632,12 @@ Outside this grid the lab stage extrapolates by its documented rule.
 | `alternator.yaml` | `name`, `pulley_ratio` [-] (alternator/engine speed), `belt_efficiency` [-], `synthetic` | V-belt 0.95 (std), toothed belt 0.98 (hi-eff) (seed §4.3.4.2) |
 
 Loss model: `P_mech = U·I + c_fw1·(n/1000) + c_fw2·(n/1000)² + c_fe·(n/1000)^1.5·(0.5 + 0.5·I/I_max(n)) + R·I² + U_rect·I + P_exc`,
-`T = P_mech/ω`; maximum current 60/95/110 A at 1800/3000/6000 rpm. Efficiency `η = U·I/(T·ω)` over the nine points:
-{100 * f['alt_eta']['alt-std'][0]:.0f}–{100 * f['alt_eta']['alt-std'][1]:.0f} % (std) and
-{100 * f['alt_eta']['alt-hi-eff'][0]:.0f}–{100 * f['alt_eta']['alt-hi-eff'][1]:.0f} % (hi-eff); lowest at high speed and small current (friction, windage, iron).
+`T = P_mech/ω`; maximum current 60/95/110 A (110 A machines) and {'/'.join(f'{i:.0f}' for _n, i in BUS_ALTERNATOR_MAX_CURRENT)} A (150 A bus machines) at
+1800/3000/6000 rpm. The bus machines' loss terms are the 110 A machines' scaled to the larger machine (friction,
+windage, iron and excitation × 4/3, winding resistance × 0.7: the same current density). Efficiency `η = U·I/(T·ω)`
+over the nine points: {100 * f['alt_eta']['alt-std'][0]:.0f}–{100 * f['alt_eta']['alt-std'][1]:.0f} % (std) and
+{100 * f['alt_eta']['alt-hi-eff'][0]:.0f}–{100 * f['alt_eta']['alt-hi-eff'][1]:.0f} % (hi-eff), bus machines {100 * f['alt_eta']['alt-bus-std'][0]:.0f}–{100 * f['alt_eta']['alt-bus-std'][1]:.0f} % (std) and
+{100 * f['alt_eta']['alt-bus-hi-eff'][0]:.0f}–{100 * f['alt_eta']['alt-bus-hi-eff'][1]:.0f} % (hi-eff); lowest at high speed and small current (friction, windage, iron).
 
 | id | name | pulley | belt η | c_fw1 / c_fw2 [W] | c_fe [W] | R [Ω] | U_rect [V] | P_exc [W] |
 |---|---|---|---|---|---|---|---|---|
@@ -1671,21 +1748,44 @@ frontal area ~7.8 m²) with VECTO's speed-dependent cross-wind correction; dynam
 {bus_axles}
 
 Powertrain: the example's engine `e325` and gearbox `amt12` with the bus's own axle ratio {bus['axle_ratio']} (vehicle
-`axle_ratio`), alternator `alt-std`, no retarder. **Gap:** the example has no bus-specific engine (city buses
+`axle_ratio`), no retarder. **Gap:** the example has no bus-specific engine (city buses
 carry ~220–250 kW engines) and no torque-converter automatic transmission model, so the bus reuses the
 tractor's synthetic 325 kW engine and 12-speed AMT; its fuel figures are for this powertrain, not for a
 typical bus. Auxiliaries: fan, steering pump and air compressor (doors, kneeling, brakes) lumped as a constant
-5.5 kW at the crankshaft. Electrical system (`components`, seed §4.3.4): the consumer list below
-(`P = quantity × power × usage`, bulb/halogen lamps; the LED variant replaces the powers) plus
-{BUS_CONSTANT_ELECTRICAL_W:.0f} W constant (control units, door drives, ticketing and passenger information), {bus_demand:.0f} W in total
-(sized for the example's single 110 A alternator, which must supply it at idle too; real city buses carry two or
-three alternators and several kW of HVAC blowers); alternator `alt-std` (ISO 8854 map and capacity), conventional voltage-regulated
-strategy, 24 V lead-acid battery pair of 225 A·h (SOC window 0.6–0.9, start 0.75, 25.6 V, 20 mΩ, ±3 kW),
-charge balance by fuel correction.
+5.5 kW at the crankshaft.
 
-| consumer | quantity | bulb / halogen [W] | LED [W] | usage |
-|---|---|---|---|---|
+Electrical system (`components`, seed §4.3.4), sized like a 12 m city bus's:
+
+- **Alternators**: {BUS_ALTERNATOR_COUNT} × `alt-bus-std` (28 V / 150 A, V-belt; `alternator: alt-bus-std` with
+  `components[0].alternator.count: {BUS_ALTERNATOR_COUNT}`: identical machines on one belt drive sharing the output, capacity and
+  losses {BUS_ALTERNATOR_COUNT} × one machine's at 1/{BUS_ALTERNATOR_COUNT} of the output). Capacity of the set (highest ISO 8854 point, 90 % of
+  the maximum current, × {BUS_ALTERNATOR_COUNT}): {', '.join(f'{c:.1f} kW at {n:.0f} rpm' for n, c in bus_cap)} alternator speed (engine speed × 3.0;
+  idle 600 rpm = 1800 rpm). Conventional voltage-regulated strategy.
+- **Demand** {bus_demand:.0f} W mean ({bus_demand / 28.0:.0f} A at 28 V; {bus_demand_led:.0f} W with LED lighting):
+  {BUS_CONSTANT_ELECTRICAL_W:.0f} W constant (`constant_power_w`: engine, gearbox, brake and body control units, sensors and actuators, cockpit
+  instruments: the seed's "basic power demand of the vehicle"), lighting {bus_light:.0f} W (LED {bus_light_led:.0f} W) and the other
+  consumers {bus_rest:.0f} W (HVAC blowers and fans, heating pump, wiper, doors, ticketing, passenger information,
+  on-board computer, video). On a summer evening (air conditioning at full power, low beam, saloon lighting) or
+  a winter evening (heating blowers and pump, wiper) the bus needs some 4.1–4.3 kW; three machines deliver
+  6.8 kW at idle, two would deliver 4.5 kW, leaving no margin to recharge the battery at the stops.
+- **Battery**: 24 V lead-acid pair of {bus_batt['capacity_ah']:g} A·h (SOC window {bus_batt['soc_min']:g}–{bus_batt['soc_max']:g}, start {bus_batt['soc_initial']:g},
+  {bus_batt['open_circuit_voltage_v']:g} V, {1e3 * bus_batt['internal_resistance_ohm']:g} mΩ, ±{bus_batt['max_charge_power_w'] / 1e3:g} kW), charge balance by fuel correction. The smart-alternator variant
+  (`config/config.yaml`) replaces it by the buffer battery its strategy needs.
+
+Lighting (`P = quantity × power × usage`; front and side lamps are the rows of seed Table 1 with its quantities,
+usage factors and powers, except eight side marker lamps on a 12 m bus instead of two; rear lamps, saloon and
+destination displays are the bus's own; the LED variant replaces the powers):
+
+| consumer | quantity | bulb / halogen [W] | LED [W] | usage | P_effect bulb / LED [W] |
+|---|---|---|---|---|---|
 {bus_cons}
+
+Other consumers (not in seed Table 1; typical equipment and powers of a 12 m city bus, usage as the mean over
+the year and the service day):
+
+| consumer | quantity | power [W] | usage | P_effect [W] |
+|---|---|---|---|---|
+{bus_other}
 
 Driver: VECTO's bus acceleration limits (the category default of `pipeline.models.driver`) from 7 km/h on,
 but 1.1 m/s² from standstill instead of the table's 0.2 m/s²: with 0.2 m/s² the loop does not get the bus
@@ -1698,8 +1798,8 @@ urban bus mission: 100 % urban), loadings low and reference; time step 0.5 s.
 **Technology variants** (declared in `config/config.yaml`, derived by the pipeline): high-efficiency
 alternator `alt-hi-eff` with toothed belt; down-speeding gearbox `amt12-dd` (axle 2.53); low rolling
 resistance tyres (RRC overrides only, no extra files); a mechanical ORC (`whr/orc1` on the crankshaft) on the
-tractor; LED lighting, the efficient alternator, a smart alternator with battery, an ORC with generator and a
-TEG (`whr/teg1`) on the city bus.
+tractor; LED lighting, the efficient alternators (three `alt-bus-hi-eff` with toothed belt), a smart alternator
+with a buffer battery, an ORC with generator and a TEG (`whr/teg1`) on the city bus.
 
 ## fleets/tractor-4x2-options.yaml — technology options of the tractor
 

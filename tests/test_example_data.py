@@ -319,6 +319,18 @@ def _alternator_efficiency(aid: str) -> pd.Series:
     return pts.voltage_v * pts.current_a / (pts.input_torque_nm * omega)  # η = U·I/(T·ω)
 
 
+def test_bus_alternator_efficiencies():
+    """The 150 A bus machines: the same efficiency classes as the 110 A machines (loss terms scaled to the
+    larger machine), V-belt / toothed belt."""
+    std, hi = _alternator_efficiency("alt-bus-std"), _alternator_efficiency("alt-bus-hi-eff")
+    assert 0.55 <= std.mean() <= 0.65
+    assert 0.70 <= hi.mean() <= 0.76
+    assert (hi > std + 0.05).all()
+    s = load_yaml(INPUTS / "alternators" / "alt-bus-std" / "alternator.yaml")
+    h = load_yaml(INPUTS / "alternators" / "alt-bus-hi-eff" / "alternator.yaml")
+    assert s["belt_efficiency"] == 0.95 and h["belt_efficiency"] == 0.98
+
+
 def test_alternator_efficiencies():
     std, hi = _alternator_efficiency("alt-std"), _alternator_efficiency("alt-hi-eff")
     for eta in (std, hi):
@@ -520,8 +532,60 @@ def test_city_bus_is_consistent_and_plausible():
     # electrical demand: consumer list (quantity x power x usage) + constant, a few kW for a city bus
     (el,) = veh["components"]
     demand = el["constant_power_w"] + sum(c["quantity"] * c["power_w"] * c["usage"] for c in el["consumers"])
-    assert 1500.0 <= demand <= 4000.0
+    assert 3000.0 <= demand <= 5000.0  # a 12 m city bus with HVAC blowers: some 3-5 kW on average
     assert el["battery"]["capacity_ah"] > 0 and el["alternator"]["strategy"] == "conventional"
+
+
+def test_city_bus_alternators_supply_the_bus_at_idle():
+    """Two or three 28 V / 150 A alternators on a 12 m city bus: the set's capacity at idle (600 rpm x pulley,
+    highest ISO 8854 point of one machine x count) covers the mean demand and an evening with the air
+    conditioning at full power, low beam and saloon lighting on (hand sum of the consumer list below)."""
+    veh = load_yaml(INPUTS / "vehicles" / "citybus-12m.yaml")
+    (el,) = veh["components"]
+    count = el["alternator"]["count"]
+    assert 2 <= count <= 3
+    alt = load_yaml(INPUTS / "alternators" / veh["alternator"] / "alternator.yaml")
+    pts = csv(INPUTS / "alternators" / veh["alternator"] / "iso8854_points.csv")
+    idle = pts[pts.alternator_speed_rpm <= 600 * alt["pulley_ratio"]]
+    cap_idle_w = count * (idle.current_a * idle.voltage_v).max()
+    p = {c["name"]: c["quantity"] * c["power_w"] for c in el["consumers"]}
+    # summer evening: every HVAC blower and fan, lamps on (turn signals and stop lamps half of the time), the
+    # rest of the equipment, no heating, wiper or fog lamps
+    evening = (el["constant_power_w"] + p["headlamps-low-beam"] + p["front-corner-marker-lamps"]
+               + p["front-clearance-lamps"] + p["side-marker-lamps"] + p["rear-position-and-clearance-lamps"]
+               + p["licence-plate-lamps"] + p["saloon-lighting"] + p["destination-displays"]
+               + 0.5 * (p["front-turn-signal-lamps"] + p["side-turn-signal-lamps"] + p["rear-turn-signal-lamps"]
+                        + p["stop-lamps"])
+               + p["hvac-saloon-blowers"] + p["hvac-condenser-fans"] + p["driver-climate-and-defroster-blower"]
+               + 0.05 * p["door-drives"] + p["ticket-machine"] + p["ticket-validators"]
+               + p["passenger-information-screens"] + p["on-board-computer-and-radio"] + p["video-surveillance"])
+    assert 3500.0 <= evening <= 5000.0
+    assert cap_idle_w >= 1.3 * evening
+    mean = el["constant_power_w"] + sum(c["quantity"] * c["power_w"] * c["usage"] for c in el["consumers"])
+    assert cap_idle_w >= 2.0 * mean
+    # each machine is a 150 A alternator: its highest ISO point at high speed is 90 % of 150 A
+    assert pts.current_a.max() == pytest.approx(0.9 * 150.0)
+
+
+def test_city_bus_led_variant_replaces_the_lighting_powers():
+    """The config's LED variant overrides exactly the lighting rows of the bus's consumer list, with the LED
+    powers of seed Table 1 where it has the lamp (low and high beam 70 -> 25 W, fog 70 -> 25 W, turn signals
+    21 -> 2 W, corner markers 5 -> 0.9 W, clearance 5 -> 0.5 W, daytime running 21 -> 5.5 W)."""
+    cfg = load_yaml(REPO / "config" / "config.yaml")
+    over = cfg["variants"]["citybus-12m-led"]["overrides"]
+    veh = load_yaml(INPUTS / "vehicles" / "citybus-12m.yaml")
+    cons = veh["components"][0]["consumers"]
+    led = {cons[int(k.split(".")[3])]["name"]: v for k, v in over.items()}
+    table1 = {"headlamps-low-beam": 25.0, "headlamps-high-beam": 25.0, "front-fog-lamps": 25.0,
+              "front-turn-signal-lamps": 2.0, "side-turn-signal-lamps": 2.0, "front-corner-marker-lamps": 0.9,
+              "front-clearance-lamps": 0.5, "daytime-running-lamps": 5.5}
+    for name, w in table1.items():
+        assert led[name] == w, name
+    bulbs = {c["name"]: c["power_w"] for c in cons}
+    assert all(led[n] < bulbs[n] for n in led)
+    lamps = [c["name"] for c in cons if c["name"].endswith(("-lamps", "-lighting", "-displays"))
+             or c["name"].startswith("headlamps-")]
+    assert sorted(led) == sorted(lamps)
 
 
 def test_teg_bench_power_is_a_fraction_of_the_orc():

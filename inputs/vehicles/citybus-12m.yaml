@@ -28,7 +28,7 @@ axles:
 engine: e325
 gearbox: amt12
 axle_ratio: 4.1
-alternator: alt-std
+alternator: alt-bus-std
 shift:
   traction_interruption_s: 1.0
   torque_reserve: 0.2
@@ -49,24 +49,60 @@ auxiliaries:
 components:
 - type: electrical-system
   name: electrical
-  constant_power_w: 500.0
+  constant_power_w: 600.0
   consumers:
-  - name: low-beam
+  - name: headlamps-low-beam
     quantity: 2
     power_w: 70.0
     usage: 0.5
-  - name: position-and-marker-lamps
-    quantity: 16
-    power_w: 10.0
-    usage: 1.0
+  - name: headlamps-high-beam
+    quantity: 2
+    power_w: 70.0
+    usage: 0.25
+  - name: front-fog-lamps
+    quantity: 2
+    power_w: 70.0
+    usage: 0.05
+  - name: front-turn-signal-lamps
+    quantity: 2
+    power_w: 21.0
+    usage: 0.05
+  - name: front-corner-marker-lamps
+    quantity: 2
+    power_w: 5.0
+    usage: 0.5
+  - name: front-clearance-lamps
+    quantity: 2
+    power_w: 5.0
+    usage: 0.5
+  - name: daytime-running-lamps
+    quantity: 2
+    power_w: 21.0
+    usage: 0.5
+  - name: side-turn-signal-lamps
+    quantity: 2
+    power_w: 21.0
+    usage: 0.05
+  - name: side-marker-lamps
+    quantity: 8
+    power_w: 5.0
+    usage: 0.5
+  - name: rear-position-and-clearance-lamps
+    quantity: 4
+    power_w: 5.0
+    usage: 0.5
   - name: stop-lamps
     quantity: 3
     power_w: 21.0
     usage: 0.25
-  - name: direction-indicators
-    quantity: 6
+  - name: rear-turn-signal-lamps
+    quantity: 2
     power_w: 21.0
-    usage: 0.08
+    usage: 0.05
+  - name: licence-plate-lamps
+    quantity: 2
+    power_w: 5.0
+    usage: 0.5
   - name: saloon-lighting
     quantity: 18
     power_w: 36.0
@@ -75,8 +111,57 @@ components:
     quantity: 3
     power_w: 60.0
     usage: 1.0
+  - name: hvac-saloon-blowers
+    quantity: 4
+    power_w: 250.0
+    usage: 0.6
+  - name: hvac-condenser-fans
+    quantity: 2
+    power_w: 300.0
+    usage: 0.3
+  - name: driver-climate-and-defroster-blower
+    quantity: 1
+    power_w: 250.0
+    usage: 0.6
+  - name: floor-convector-fans
+    quantity: 6
+    power_w: 40.0
+    usage: 0.4
+  - name: heating-circulation-pump
+    quantity: 1
+    power_w: 120.0
+    usage: 0.5
+  - name: wiper-motor
+    quantity: 1
+    power_w: 200.0
+    usage: 0.15
+  - name: door-drives
+    quantity: 3
+    power_w: 300.0
+    usage: 0.05
+  - name: ticket-machine
+    quantity: 1
+    power_w: 100.0
+    usage: 1.0
+  - name: ticket-validators
+    quantity: 4
+    power_w: 25.0
+    usage: 1.0
+  - name: passenger-information-screens
+    quantity: 2
+    power_w: 40.0
+    usage: 1.0
+  - name: on-board-computer-and-radio
+    quantity: 1
+    power_w: 120.0
+    usage: 1.0
+  - name: video-surveillance
+    quantity: 1
+    power_w: 60.0
+    usage: 1.0
   alternator:
     strategy: conventional
+    count: 3
   battery:
     capacity_ah: 225.0
     soc_min: 0.6
