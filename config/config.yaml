@@ -99,7 +99,7 @@ variants:
     overrides:
       components.0.alternator.strategy: smart
       # buffer battery sized for the strategy: in overrun the three alternators' surplus over the demand
-      # (3-7 kW) exceeds what the lead-acid pair accepts (3 kW); a 24 V / 200 A h lithium-iron-phosphate pack
+      # (3.5-7 kW) exceeds what the lead-acid pair accepts (3 kW); a 24 V / 200 A h lithium-iron-phosphate pack
       # accepts 1 C (5.2 kW), cycles over 0.3-0.9 SOC, 26.2 V open-circuit, 10 mOhm
       components.0.battery: {capacity_ah: 200.0, soc_min: 0.3, soc_max: 0.9, soc_initial: 0.6,
                              open_circuit_voltage_v: 26.2, internal_resistance_ohm: 0.01,

@@ -59,9 +59,11 @@ def test_led_lighting_saves_on_the_city_bus(comparison):
     assert ((ch < 0.0) & (ch >= -3.0 * 1.1 * 1.5)).all(), ch.tolist()
 
 
-@pytest.mark.xfail(strict=True, reason="the example bus has one 110 A alternator: in overrun it can charge the "
-                                       "battery with ~1.2 kW only, so the smart strategy saves far less than the "
-                                       "study's ~3 % (docs/validation.md, technology variants)")
+@pytest.mark.xfail(strict=True, reason="with three 150 A alternators, 3.5 kW demand and a 5.2 kW LFP buffer "
+                                       "battery the smart strategy saves -0.33 / -0.24 % (low / reference): the "
+                                       "bus is in fuel cut-off 7.7 % of the mission, which collects 0.83 kWh of "
+                                       "8.2 kWh (at most ~-1 %), and charging in overrun with the engine fired "
+                                       "costs fuel (docs/validation.md, technology variants)")
 def test_smart_alternator_on_the_city_bus_is_of_the_studys_order(comparison):
     lo, hi = band(SMART_ALTERNATOR_CITY_BUS)
     ch = changes(comparison, "citybus-12m-smart-alternator", "urban-bus")
@@ -80,3 +82,23 @@ def test_waste_heat_recovery_saves_and_teg_less_than_orc(comparison):
     bus_teg = changes(comparison, "citybus-12m-teg", "urban-bus").to_numpy()
     assert (bus_orc < 0.0).all() and (bus_teg < 0.0).all(), (bus_orc, bus_teg)
     assert (bus_teg > bus_orc).all(), (bus_orc, bus_teg)
+
+
+def test_city_bus_runs_balance_their_charge_and_close_their_energy(example_run):
+    """Every run of the city bus and its variants: the energy closure with the electrical system passes, and
+    the charge balance follows its documented rule: ``iterate`` ends within |dSOC| <= 0.1 %, ``fuel-correction``
+    either ends within it or corrects the fuel against the SOC change (more fuel for a battery left emptier)."""
+    _, results, _, _ = example_run
+    files = sorted(results.glob("simulation/*/citybus-12m*/summary.parquet"))
+    assert len(files) == 6, files
+    for f in files:
+        df, meta = read_artifact(f)
+        for run, checks in meta["checks"].items():
+            assert checks["energy_closure"]["passed"], (f, run, checks["energy_closure"])
+            assert checks["energy_closure"]["relative_to_positive_engine_work"] <= 0.005
+        for row in df.itertuples():
+            d_soc = abs(row.delta_soc_percent)
+            if row.charge_balance_method == "iterate":
+                assert d_soc <= 0.1, (f, row.loading, row.delta_soc_percent)
+            elif d_soc > 0.1:
+                assert row.fc_charge_balance_correction_g * row.delta_soc_percent < 0, (f, row.loading)
