@@ -1497,7 +1497,8 @@ def readme_text(facts: dict, p: EngineParams, a: AirPathParams, w: WhtcParams, w
     bus_light = sum(q * b * u for q, b, _l, u in BUS_LIGHTING.values())
     bus_light_led = sum(q * led * u for q, _b, led, u in BUS_LIGHTING.values())
     bus_rest = sum(q * w * u for q, w, u in BUS_OTHER_CONSUMERS.values())
-    bus_cap = [(n, BUS_ALTERNATOR_COUNT * 0.9 * i * ALT_BUS_STD.voltage_v / 1e3) for n, i in BUS_ALTERNATOR_MAX_CURRENT]
+    bus_cap = [(n, BUS_ALTERNATOR_COUNT * ISO_CURRENT_FRACTIONS[-1] * i * ALT_BUS_STD.voltage_v / 1e3)
+               for n, i in BUS_ALTERNATOR_MAX_CURRENT]
     bus_batt = bus["components"][0]["battery"]
     teg_lo, teg_hi = (float(teg_electrical_efficiency(t, tg)) for t in (wh.temperatures_c[0], wh.temperatures_c[-1]))
     return f"""# Example input data set

@@ -62,8 +62,8 @@ def test_led_lighting_saves_on_the_city_bus(comparison):
 @pytest.mark.xfail(strict=True, reason="with three 150 A alternators, 3.5 kW demand and a 5.2 kW LFP buffer "
                                        "battery the smart strategy saves -0.33 / -0.24 % (low / reference): the "
                                        "bus is in fuel cut-off 7.7 % of the mission, which collects 0.83 kWh of "
-                                       "8.2 kWh (at most ~-1 %), and charging in overrun with the engine fired "
-                                       "costs fuel (docs/validation.md, technology variants)")
+                                       "8.2 kWh (worth -1 to -1.5 % at most), and charging in overrun with the engine "
+                                       "fired costs fuel (docs/validation.md, technology variants)")
 def test_smart_alternator_on_the_city_bus_is_of_the_studys_order(comparison):
     lo, hi = band(SMART_ALTERNATOR_CITY_BUS)
     ch = changes(comparison, "citybus-12m-smart-alternator", "urban-bus")
