@@ -22,7 +22,7 @@ import math
 
 from .components import components_advance, components_power
 from .jit import jit
-from .lookup import bracket as _bracket
+from .lookup import bracket_row
 
 # --- groups of arrays handed to the loop (tuples; numba passes them as one argument) ---------------------
 # pt, the powertrain: scalar parameters, CdA over speed, full load, auxiliaries over engine speed, gears
@@ -232,8 +232,8 @@ def loss_torque(g, w, t, lm_w, lm_t, lm_l, lm_n):
         return 0.0
     if ns == 1 and nt == 1:
         return lm_l[g, 0, 0]
-    i, fx = _bracket(lm_w[g], ns, w)
-    j, fy = _bracket(lm_t[g], nt, t)
+    i, fx = bracket_row(lm_w, g, ns, w)
+    j, fy = bracket_row(lm_t, g, nt, t)
     if ns == 1:
         return lm_l[g, 0, j] * (1.0 - fy) + lm_l[g, 0, j + 1] * fy
     if nt == 1:
@@ -257,31 +257,30 @@ def input_torque(g, w, t_out_reduced, lm_w, lm_t, lm_l, lm_n):
     nt = int(lm_n[g, 1])
     if ns == 0 or nt == 0:
         return t_out_reduced
-    i, fx = _bracket(lm_w[g], ns, w)
+    i, fx = bracket_row(lm_w, g, ns, w)
     i1 = i + 1 if ns > 1 else i
     x = t_out_reduced
     if nt == 1:
         return x + lm_l[g, i, 0] * (1.0 - fx) + lm_l[g, i1, 0] * fx
-    row = lm_t[g]
     t = x
     for _ in range(6):
-        if t <= row[0]:
+        if t <= lm_t[g, 0]:
             loss = lm_l[g, i, 0] * (1.0 - fx) + lm_l[g, i1, 0] * fx
             t_new = x + loss
-            if t_new <= row[0]:
+            if t_new <= lm_t[g, 0]:
                 return t_new
-        elif t >= row[nt - 1]:
+        elif t >= lm_t[g, nt - 1]:
             loss = lm_l[g, i, nt - 1] * (1.0 - fx) + lm_l[g, i1, nt - 1] * fx
             t_new = x + loss
-            if t_new >= row[nt - 1]:
+            if t_new >= lm_t[g, nt - 1]:
                 return t_new
         else:
-            j, fy = _bracket(row, nt, t)
+            j, fy = bracket_row(lm_t, g, nt, t)
             l0 = lm_l[g, i, j] * (1.0 - fx) + lm_l[g, i1, j] * fx
             l1 = lm_l[g, i, j + 1] * (1.0 - fx) + lm_l[g, i1, j + 1] * fx
-            slope = (l1 - l0) / (row[j + 1] - row[j])
-            t_new = (x + l0 - slope * row[j]) / (1.0 - slope)
-            if row[j] - 1e-12 <= t_new <= row[j + 1] + 1e-12:
+            slope = (l1 - l0) / (lm_t[g, j + 1] - lm_t[g, j])
+            t_new = (x + l0 - slope * lm_t[g, j]) / (1.0 - slope)
+            if lm_t[g, j] - 1e-12 <= t_new <= lm_t[g, j + 1] + 1e-12:
                 return t_new
         t = t_new
     # fall back to the plain fixed point (cell hopping at a kink)
@@ -352,17 +351,16 @@ def pt1_step_full_load_power(p_st, p_prev, pt1, dt, p_idle):
 
 
 @jit
-def idle_full_load_power(pt):
+def idle_full_load_power(par):
     """Stationary full-load power at idle speed, the floor of the transient full load (evaluated once per run
-    by :func:`run_kernel` into ``par[P_PIDLE]``). [W]"""
-    return pt[PT_PAR][P_PIDLE]
+    by :func:`run_kernel` into ``par[P_PIDLE]``; ``par`` the ``PT_PAR`` member of the powertrain group). [W]"""
+    return par[P_PIDLE]
 
 
 @jit
-def road_forces(a, v1, dt, sinb, cosb, pt):
-    """Step-average air, roll, grade and inertia forces [N] and the end speed [m/s]."""
-    par = pt[PT_PAR]
-    cda = pt[PT_CDA]
+def road_forces(a, v1, dt, sinb, cosb, par, cda):
+    """Step-average air, roll, grade and inertia forces [N] and the end speed [m/s] (``par``, ``cda``: the
+    ``PT_PAR`` and ``PT_CDA`` members of the powertrain group)."""
     v2 = v1 + a * dt
     if v2 < 0.0:
         v2 = 0.0
@@ -389,7 +387,7 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     lm_l = pt[PT_LM_L]
     lm_n = pt[PT_LM_N]
     ret = pt[PT_RET]
-    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, pt)
+    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, par, pt[PT_CDA])
     r = par[P_RDYN]
     ia = par[P_AXLE]
     ig = gears[g - 1, 0]
@@ -435,20 +433,20 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
     t_fc = t_gin + p_aux_all / w_e + t_ine
     t_st, t_drag, pt1 = full_load_at(w_e, fl)
-    p_lim, p_dyn = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(pt))
+    p_lim, p_dyn = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(par))
     t_full = p_lim / w_e
     return (v2, t_fc, t_full, t_drag, t_gin, w_e1, w_e2, f_air, f_roll, f_grad, f_inert, p_ax, p_gbx, p_ret,
             p_clutch, p_aux, t_ine * w_e, p_ing, f_dt, w_g2, p_dyn, p_comp)
 
 
 @jit
-def _excess(mode, a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
-    """Mode 0: full-load excess ``max(T_fc - T_full, T_gin - T_limit)``; mode 1: ``T_fc - T_drag``."""
-    gears = pt[PT_GEARS]
-    res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt)
+def excess(mode, res, t_gin_max):
+    """Excess torque of the operating point ``res`` of :func:`eval_engaged` [N m]: mode 0 (full load)
+    ``max(T_fc - T_full, T_gin - T_limit)`` with ``T_limit = t_gin_max`` the gear's input-torque limit; mode 1
+    (motoring) ``T_fc - T_drag``.  Increasing in the acceleration (and in the brake force)."""
     if mode == 0:
         e1 = res[1] - res[2]
-        e2 = res[4] - gears[g - 1, 1]
+        e2 = res[4] - t_gin_max
         return e1 if e1 > e2 else e2
     return res[1] - res[3]
 
@@ -460,8 +458,9 @@ def solve_acceleration(mode, a_lo, a_hi, v1, dt, g, sinb, cosb, p_prev, pt):
     Mode 0 (full load): largest ``a`` in ``[a_lo, a_hi]`` with excess <= 0 (``a_lo`` returned if none).
     Mode 1 (motoring): smallest ``a`` with ``T_fc >= T_drag``.  Illinois-modified regula falsi.
     """
-    f_lo = _excess(mode, a_lo, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
-    f_hi = _excess(mode, a_hi, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+    t_max = pt[PT_GEARS][g - 1, 1]
+    f_lo = excess(mode, eval_engaged(a_lo, v1, dt, g, sinb, cosb, 0.0, p_prev, pt), t_max)
+    f_hi = excess(mode, eval_engaged(a_hi, v1, dt, g, sinb, cosb, 0.0, p_prev, pt), t_max)
     if mode == 0:
         if f_lo > 0.0:
             return a_lo
@@ -477,7 +476,7 @@ def solve_acceleration(mode, a_lo, a_hi, v1, dt, g, sinb, cosb, p_prev, pt):
         a_m = (a_lo * f_hi - a_hi * f_lo) / (f_hi - f_lo)
         if not (a_m > a_lo and a_m < a_hi):
             a_m = 0.5 * (a_lo + a_hi)
-        f_m = _excess(mode, a_m, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+        f_m = excess(mode, eval_engaged(a_m, v1, dt, g, sinb, cosb, 0.0, p_prev, pt), t_max)
         if abs(f_m) < 1e-7:
             if mode == 0 and f_m <= 0.0:
                 return a_m
@@ -505,14 +504,14 @@ def solve_acceleration(mode, a_lo, a_hi, v1, dt, g, sinb, cosb, p_prev, pt):
 @jit
 def solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, pt):
     """Brake force [N] >= 0 with which the engine runs exactly on its motoring curve at acceleration ``a``."""
-    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, pt)
+    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, pt[PT_PAR], pt[PT_CDA])
     f_tot = f_air + f_roll + f_grad + f_inert
     b_lo = 0.0
     b_hi = -f_tot if f_tot < 0.0 else 0.0
     res = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, pt)
     if res[1] - res[3] <= 0.0:
         return b_hi
-    f_lo = _excess(1, a, v1, dt, g, sinb, cosb, b_lo, p_prev, pt)
+    f_lo = excess(1, eval_engaged(a, v1, dt, g, sinb, cosb, b_lo, p_prev, pt), 0.0)
     if f_lo >= 0.0:
         return 0.0
     f_hi = res[1] - res[3]
@@ -521,7 +520,7 @@ def solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, pt):
         b_m = (b_lo * f_hi - b_hi * f_lo) / (f_hi - f_lo)
         if not (b_m > b_lo and b_m < b_hi):
             b_m = 0.5 * (b_lo + b_hi)
-        f_m = _excess(1, a, v1, dt, g, sinb, cosb, b_m, p_prev, pt)
+        f_m = excess(1, eval_engaged(a, v1, dt, g, sinb, cosb, b_m, p_prev, pt), 0.0)
         if f_m >= 0.0 and f_m < 1e-7:
             return b_m
         if f_m >= 0.0:
@@ -747,7 +746,7 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
     par = pt[PT_PAR]
     fl = pt[PT_FL]
     aux = pt[PT_AUX]
-    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, pt)
+    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, par, pt[PT_CDA])
     f_brake = -(f_air + f_roll + f_grad + f_inert)
     if f_brake < 1e-9 * par[P_MASS]:
         f_brake = 0.0  # free rolling (round-off of the quadratic root)
@@ -764,7 +763,7 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
     t_drag = interp_tab(w_e, fl, 0, 2)
     t_st = interp_tab(w_e, fl, 0, 1)
     pt1 = interp_tab(w_e, fl, 0, 3)
-    t_full = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(pt))[0] / w_e
+    t_full = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(par))[0] / w_e
     p_clutch = 0.0
     if t_fc < t_drag:
         p_clutch = (t_drag - t_fc) * w_e
@@ -1105,7 +1104,7 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
         # target - underspeed (the exit condition), so that eco-roll does not chatter while accelerating
         if (par[P_OS_MODE] == 2.0 and (not braking_required) and v1 >= par[P_OS_MIN_V] and vt_seg > 0.0
                 and v1 >= vt_seg - par[P_OS_UNDER]):
-            _v2c, fa0, fr0, fg0, _fi0 = road_forces(0.0, v1, dt, sinb, cosb, pt)
+            _v2c, fa0, fr0, fg0, _fi0 = road_forces(0.0, v1, dt, sinb, cosb, par, pt[PT_CDA])
             if fa0 + fr0 + fg0 < 0.0:
                 return a, res, 0.0, A_ECOROLL, 1, a_des
         if res[1] > res[2] or res[4] > gears[g - 1, 1]:
