@@ -451,81 +451,105 @@ def excess(mode, res, t_gin_max):
     return res[1] - res[3]
 
 
+#: Stand-in for an operating point not evaluated yet (a bracket end of :func:`solve_acceleration`).
+NOT_EVALUATED = (math.nan,) * 22
+
+
 @jit
-def solve_acceleration(mode, a_lo, a_hi, v1, dt, g, sinb, cosb, p_prev, pt):
-    """Acceleration where the (increasing) excess of ``mode`` crosses zero, on its feasible side.
+def solve_acceleration(mode, lo, hi, step, p_prev, pt):
+    """Acceleration where the (increasing) excess of ``mode`` (:func:`excess`) crosses zero, on its feasible
+    side, and its operating point.
 
     Mode 0 (full load): largest ``a`` in ``[a_lo, a_hi]`` with excess <= 0 (``a_lo`` returned if none).
     Mode 1 (motoring): smallest ``a`` with ``T_fc >= T_drag``.  Illinois-modified regula falsi.
+
+    ``lo``, ``hi``: the bracket ends ``(a, res)``, ``res`` the operating point of :func:`eval_engaged` at ``a``
+    when the caller has evaluated it already, else :data:`NOT_EVALUATED`; ``step = (v1, dt, g, sinb, cosb)``.
+    Returns ``(a, res)``: the acceleration and its operating point (evaluated at most once each).
     """
+    v1, dt, g, sinb, cosb = step
     t_max = pt[PT_GEARS][g - 1, 1]
-    f_lo = excess(mode, eval_engaged(a_lo, v1, dt, g, sinb, cosb, 0.0, p_prev, pt), t_max)
-    f_hi = excess(mode, eval_engaged(a_hi, v1, dt, g, sinb, cosb, 0.0, p_prev, pt), t_max)
+    a_lo, r_lo = lo
+    a_hi, r_hi = hi
+    if math.isnan(r_lo[0]):
+        r_lo = eval_engaged(a_lo, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+    if math.isnan(r_hi[0]):
+        r_hi = eval_engaged(a_hi, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+    f_lo = excess(mode, r_lo, t_max)
+    f_hi = excess(mode, r_hi, t_max)
     if mode == 0:
         if f_lo > 0.0:
-            return a_lo
+            return a_lo, r_lo
         if f_hi <= 0.0:
-            return a_hi
+            return a_hi, r_hi
     else:
         if f_lo >= 0.0:
-            return a_lo
+            return a_lo, r_lo
         if f_hi < 0.0:
-            return a_hi
+            return a_hi, r_hi
     side = 0
     for _ in range(60):
         a_m = (a_lo * f_hi - a_hi * f_lo) / (f_hi - f_lo)
         if not (a_m > a_lo and a_m < a_hi):
             a_m = 0.5 * (a_lo + a_hi)
-        f_m = excess(mode, eval_engaged(a_m, v1, dt, g, sinb, cosb, 0.0, p_prev, pt), t_max)
+        r_m = eval_engaged(a_m, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+        f_m = excess(mode, r_m, t_max)
         if abs(f_m) < 1e-7:
             if mode == 0 and f_m <= 0.0:
-                return a_m
+                return a_m, r_m
             if mode == 1 and f_m >= 0.0:
-                return a_m
+                return a_m, r_m
         if f_m > 0.0:
             a_hi = a_m
             f_hi = f_m
+            r_hi = r_m
             if side == 1:
                 f_lo *= 0.5
             side = 1
         else:
             a_lo = a_m
             f_lo = f_m
+            r_lo = r_m
             if side == -1:
                 f_hi *= 0.5
             side = -1
         if a_hi - a_lo < 1e-9 or (f_hi - f_lo) < 1e-7:
             break
     if mode == 0:
-        return a_lo
-    return a_hi
+        return a_lo, r_lo
+    return a_hi, r_hi
 
 
 @jit
-def solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, pt):
-    """Brake force [N] >= 0 with which the engine runs exactly on its motoring curve at acceleration ``a``."""
+def solve_brake_force(a, step, res0, p_prev, pt):
+    """Brake force [N] >= 0 with which the engine runs exactly on its motoring curve at acceleration ``a``, and
+    the operating point with it.  ``step = (v1, dt, g, sinb, cosb)``; ``res0`` the operating point of
+    :func:`eval_engaged` at ``a`` without brake force (the caller's)."""
+    v1, dt, g, sinb, cosb = step
     v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, pt[PT_PAR], pt[PT_CDA])
     f_tot = f_air + f_roll + f_grad + f_inert
     b_lo = 0.0
     b_hi = -f_tot if f_tot < 0.0 else 0.0
-    res = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, pt)
-    if res[1] - res[3] <= 0.0:
-        return b_hi
-    f_lo = excess(1, eval_engaged(a, v1, dt, g, sinb, cosb, b_lo, p_prev, pt), 0.0)
+    r_hi = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, pt)
+    if r_hi[1] - r_hi[3] <= 0.0:
+        return b_hi, r_hi
+    f_lo = excess(1, res0, 0.0)
     if f_lo >= 0.0:
-        return 0.0
-    f_hi = res[1] - res[3]
+        return 0.0, res0
+    f_hi = r_hi[1] - r_hi[3]
     side = 0
     for _ in range(60):
         b_m = (b_lo * f_hi - b_hi * f_lo) / (f_hi - f_lo)
         if not (b_m > b_lo and b_m < b_hi):
             b_m = 0.5 * (b_lo + b_hi)
-        f_m = excess(1, eval_engaged(a, v1, dt, g, sinb, cosb, b_m, p_prev, pt), 0.0)
+        r_m = eval_engaged(a, v1, dt, g, sinb, cosb, b_m, p_prev, pt)
+        f_m = excess(1, r_m, 0.0)
         if f_m >= 0.0 and f_m < 1e-7:
-            return b_m
+            return b_m, r_m
         if f_m >= 0.0:
             b_hi = b_m
             f_hi = f_m
+            r_hi = r_m
             if side == 1:
                 f_lo *= 0.5
             side = 1
@@ -537,7 +561,7 @@ def solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, pt):
             side = -1
         if b_hi - b_lo < 1e-6:
             break
-    return b_hi
+    return b_hi, r_hi
 
 
 @jit
@@ -931,7 +955,8 @@ def choose_upshift(g, forced, early, mot, p_prev, w_g2, pt, sh):
             continue
         if a_des > 0.0 and not forced:
             a_thr = par[P_UP_MIN_ACC] if par[P_UP_MIN_ACC] < a_des else a_des
-            a_next = solve_acceleration(0, -5.0, 5.0, v1, dt, gc, sinb, cosb, BIG, pt)
+            a_next = solve_acceleration(0, (-5.0, NOT_EVALUATED), (5.0, NOT_EVALUATED), (v1, dt, gc, sinb, cosb),
+                                        BIG, pt)[0]
             if a_next < a_thr:
                 continue
         if not holds_after_interruption(gc, v1, dt, sinb, cosb, pt, sh):
@@ -948,7 +973,8 @@ def choose_upshift(g, forced, early, mot, p_prev, w_g2, pt, sh):
         return gc
     if a_des > 0.0:
         a_thr = par[P_UP_MIN_ACC] if par[P_UP_MIN_ACC] < a_des else a_des
-        a_next = solve_acceleration(0, -5.0, 5.0, v1, dt, gc, sinb, cosb, BIG, pt)
+        a_next = solve_acceleration(0, (-5.0, NOT_EVALUATED), (5.0, NOT_EVALUATED), (v1, dt, gc, sinb, cosb), BIG,
+                                    pt)[0]
         if a_next < a_thr:
             return 0
     return gc
@@ -1043,7 +1069,8 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
     res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
     coasting = lac_k >= 0 and v1 > drops[lac_k, 1] + 1e-9
     if coasting:
-        a_mot = solve_acceleration(1, -10.0, 10.0, v1, dt, g, sinb, cosb, p_prev, pt)
+        a_mot = solve_acceleration(1, (-10.0, NOT_EVALUATED), (10.0, NOT_EVALUATED), (v1, dt, g, sinb, cosb),
+                                   p_prev, pt)[0]
         over = 0.0
         if par[P_OS_MODE] == 1.0 and v1 >= par[P_OS_MIN_V]:
             over = par[P_OS_OVER]
@@ -1087,12 +1114,11 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
                 a = -v1 / dt
             res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
             if res[1] > res[2] or res[4] > gears[g - 1, 1]:
-                a = solve_acceleration(0, -v1 / dt, a, v1, dt, g, sinb, cosb, p_prev, pt)
-                res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+                a, res = solve_acceleration(0, (-v1 / dt, NOT_EVALUATED), (a, res), (v1, dt, g, sinb, cosb), p_prev,
+                                            pt)
                 action = A_FULL_LOAD
             elif res[1] < res[3]:
-                f_brake = solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, pt)
-                res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt)
+                f_brake, res = solve_brake_force(a, (v1, dt, g, sinb, cosb), res, p_prev, pt)
     if not coasting:
         if a != a_cmd or f_brake != 0.0:
             a = a_cmd
@@ -1108,8 +1134,7 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
             if fa0 + fr0 + fg0 < 0.0:
                 return a, res, 0.0, A_ECOROLL, 1, a_des
         if res[1] > res[2] or res[4] > gears[g - 1, 1]:
-            a = solve_acceleration(0, -v1 / dt, a, v1, dt, g, sinb, cosb, p_prev, pt)
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+            a, res = solve_acceleration(0, (-v1 / dt, NOT_EVALUATED), (a, res), (v1, dt, g, sinb, cosb), p_prev, pt)
             action = A_FULL_LOAD
         elif res[1] >= res[3]:
             if braking_required:
@@ -1121,11 +1146,13 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
             else:
                 action = A_CRUISE
         else:
+            a_eval = a  # res is the operating point at this acceleration
             mode = par[P_OS_MODE]
             if (not braking_required) and mode == 2.0 and v1 >= par[P_OS_MIN_V] and vt_seg > 0.0:
                 return a, res, 0.0, A_ECOROLL, 1, a_des
             if (not braking_required) and mode == 1.0 and v1 >= par[P_OS_MIN_V] and vt_seg > 0.0:
-                a_mot = solve_acceleration(1, a, 10.0, v1, dt, g, sinb, cosb, p_prev, pt)
+                a_mot = solve_acceleration(1, (a, res), (10.0, NOT_EVALUATED), (v1, dt, g, sinb, cosb), p_prev,
+                                           pt)[0]
                 a_lim = (vt_seg + par[P_OS_OVER] - v1) / dt
                 if a_mot <= a_lim:
                     a = a_mot
@@ -1136,10 +1163,10 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
                     action = A_BRAKE
             else:
                 action = A_BRAKE
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+            if a != a_eval:
+                res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
             if res[1] < res[3]:
-                f_brake = solve_brake_force(a, v1, dt, g, sinb, cosb, p_prev, pt)
-                res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt)
+                f_brake, res = solve_brake_force(a, (v1, dt, g, sinb, cosb), res, p_prev, pt)
     return a, res, f_brake, action, flag, a_des
 
 
@@ -1184,6 +1211,33 @@ def shift_decision(g, t_end, mot, p_prev, res, timers, pt, sh):
 
 
 @jit
+def lac_preview(v1, par):
+    """Distance ahead [m] within which look-ahead coasting looks for a lower target at speed ``v1`` [m/s]: the
+    preview ``LAC_FACTOR v[km/h]`` of the decision-factor model, or the fixed-deceleration model's coasting
+    distance ``v1^2 / (2 |a_lookahead|)`` (see :func:`lac_start`)."""
+    if par[P_LAC_MODEL] > 0.5:
+        a_la = -par[P_LAC_DEC] if par[P_LAC_DEC] < 0.0 else 1e-9
+        return v1 * v1 / (2.0 * a_la)
+    return par[P_LAC_FACTOR] * v1 * 3.6
+
+
+@jit
+def lower_target_ahead(s, v1, preview, drops, dptr):
+    """Whether a target-speed drop below ``v1`` lies ahead of ``s`` within ``preview`` (from drop ``dptr`` on).
+
+    Those are the only drops :func:`lac_start` examines: without one it returns -1, so the loop asks this
+    cheap question first (most cruising steps have no lower target in view).
+    """
+    k = dptr
+    nd = drops.shape[0]
+    while k < nd and drops[k, 0] - s <= preview:
+        if drops[k, 1] < v1 - 1e-6 and drops[k, 0] > s:
+            return True
+        k += 1
+    return False
+
+
+@jit
 def lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road):
     """Index of the target-speed drop for which look-ahead coasting starts at position ``s`` [m] driving at
     ``v1`` [m/s] in ``gear`` (-1 if none).  ``seg`` is the cycle row holding ``s``, ``sinb``/``cosb`` the road
@@ -1210,9 +1264,7 @@ def lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road):
     idle = par[P_IDLE]
     fixed_dec = par[P_LAC_MODEL] > 0.5
     a_la = -par[P_LAC_DEC] if par[P_LAC_DEC] < 0.0 else 1e-9
-    preview = par[P_LAC_FACTOR] * v1 * 3.6
-    if fixed_dec:
-        preview = v1 * v1 / (2.0 * a_la)
+    preview = lac_preview(v1, par)
     h_now = cyc[seg, 4] + (s - cyc[seg, 0]) * sinb
     ig = gears[gear - 1, 0]
     w_now = v1 / par[P_RDYN] * par[P_AXLE] * ig
@@ -1489,29 +1541,33 @@ def run_kernel(pt, sh, road, out):
 
         # ---------------- look-ahead coasting decision ------------------------------------------------------
         if par[P_LAC_ON] > 0.5 and lac_k < 0 and v1 >= par[P_LAC_MIN_V] and gear > 0 and not eco:
-            lac_k = lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road)
+            preview = lac_preview(v1, par)
+            lac_k = -1
+            if lower_target_ahead(s, v1, preview, drops, dptr):
+                lac_k = lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road)
             if lac_k < 0 and ti_rem <= 0.0:
                 # the coasting start point lies within this step (cruising at v1): the step ends there, so that
                 # coasting starts at the point and not up to one step length after it
                 s2 = s + v1 * dt
-                seg2 = seg
-                while seg2 + 1 < nseg and cyc[seg2 + 1, 0] <= s2:
-                    seg2 += 1
-                if lac_start(s2, v1, seg2, cyc[seg2, 2], cyc[seg2, 3], gear, ti_rem, dptr, pt, road) >= 0:
-                    lo = s
-                    hi = s2
-                    for _ in range(30):
-                        mid = 0.5 * (lo + hi)
-                        seg2 = seg
-                        while seg2 + 1 < nseg and cyc[seg2 + 1, 0] <= mid:
-                            seg2 += 1
-                        if lac_start(mid, v1, seg2, cyc[seg2, 2], cyc[seg2, 3], gear, ti_rem, dptr, pt, road) >= 0:
-                            hi = mid
-                        else:
-                            lo = mid
-                    if hi - s > 1e-3 * v1 * dt:
-                        dt = (hi - s) / v1
-                        a_allow, k_lim = braking_limit(s, v1, dt, acc_max, drops, dptr, brk)
+                if lower_target_ahead(s2, v1, preview, drops, dptr):
+                    seg2 = seg
+                    while seg2 + 1 < nseg and cyc[seg2 + 1, 0] <= s2:
+                        seg2 += 1
+                    if lac_start(s2, v1, seg2, cyc[seg2, 2], cyc[seg2, 3], gear, ti_rem, dptr, pt, road) >= 0:
+                        lo = s
+                        hi = s2
+                        for _ in range(30):
+                            mid = 0.5 * (lo + hi)
+                            seg2 = seg
+                            while seg2 + 1 < nseg and cyc[seg2 + 1, 0] <= mid:
+                                seg2 += 1
+                            if lac_start(mid, v1, seg2, cyc[seg2, 2], cyc[seg2, 3], gear, ti_rem, dptr, pt, road) >= 0:
+                                hi = mid
+                            else:
+                                lo = mid
+                        if hi - s > 1e-3 * v1 * dt:
+                            dt = (hi - s) / v1
+                            a_allow, k_lim = braking_limit(s, v1, dt, acc_max, drops, dptr, brk)
 
         # ---------------- traction interruption / neutral -------------------------------------------------
         if (gear == 0 and ti_rem <= 0.0 and not eco and v1 > 0.0 and a_des > 0.0 and a_allow > 0.0
