@@ -326,11 +326,19 @@ def component_step(cp, tab, st, whr, op, bus):
 
 @jit
 def components_power(cpar, ctab, cst, whr, op):
-    """Total crankshaft power [W] of all components at operating point ``op`` (their state unchanged)."""
+    """Total crankshaft power [W] of all components at operating point ``op`` (their state unchanged).
+
+    The electrical system, evaluated in every powertrain evaluation of a vehicle that declares one, is called
+    directly rather than through :func:`component_step`: handing the WHR unit's eight tables down one more
+    call would cost a third of its own step.
+    """
     p = 0.0
     bus = 0.0
     for i in range(cpar.shape[0]):
-        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
+        if int(cpar[i, CP_KIND]) == KIND_ELECTRICAL:
+            pc, pb, outs, new = electrical_step(cpar[i], ctab, cst[i], op, bus)
+        else:
+            pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
         p += pc
         bus += pb
     return p
@@ -338,10 +346,14 @@ def components_power(cpar, ctab, cst, whr, op):
 
 @jit
 def components_advance(cpar, ctab, cst, whr, op, row):
-    """Accept a step: every component's new state into ``cst`` and its outputs into the step row ``row``."""
+    """Accept a step: every component's new state into ``cst`` and its outputs into the step row ``row``
+    (the electrical system called directly, as in :func:`components_power`)."""
     bus = 0.0
     for i in range(cpar.shape[0]):
-        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
+        if int(cpar[i, CP_KIND]) == KIND_ELECTRICAL:
+            pc, pb, outs, new = electrical_step(cpar[i], ctab, cst[i], op, bus)
+        else:
+            pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
         bus += pb
         c0 = int(cpar[i, CP_COL])
         for k in range(int(cpar[i, CP_NOUT])):
