@@ -11,9 +11,10 @@ one line per case:
 ``median_s`` is wall-clock time; ``cpu_median_s`` the process CPU time of the same runs (``time.process_time``),
 the figure to compare on a shared machine, where other jobs stretch the wall-clock time of a run.
 
-Measured on the shared 2-core box (load average 8.1-8.9 from other jobs; medians of 15 warm runs, three
-runs of the script): long-haul cpu_median_s 0.032-0.034 (median_s 0.065-0.076; before the setup cache and the
-single fuel-map search 0.040-0.052), with battery + smart alternator 0.040-0.042 (1.18-1.29x the baseline);
+Measured on the shared 2-core box (load average 2.5-2.6 from other jobs; medians of 15 warm runs, three
+runs of the script interleaved with the previous version): long-haul cpu_median_s 0.027-0.028 (before the
+call-cost reductions in the loop 0.033-0.034), regional-delivery 0.036-0.037 (0.042-0.044), with battery +
+smart alternator 0.037-0.038 (1.32-1.37x the baseline; before 0.048-0.049, 1.42-1.44x);
 ``docs/simulation.md`` ("Speed") has the breakdown.
 
 Inputs: the bundled example under ``inputs/`` (the lab artifacts are built first, in a temporary folder, with
