@@ -1063,20 +1063,19 @@ def iso28580_test_load_n(load_index_kg: float) -> float:
     return _r(0.85 * load_index_kg * G, 0)
 
 
+def axle(tyre: str, load_index_kg: float, wheel_inertia_kgm2: float, rrc_iso: float, load_share: float,
+         twin_tyres: bool) -> dict:
+    """One axle of an example vehicle file: its tyres' ISO 28580 test load from their load index [kg]."""
+    return {"rrc_iso": rrc_iso, "fz_iso_n": iso28580_test_load_n(load_index_kg), "load_share": load_share,
+            "twin_tyres": twin_tyres, "wheel_inertia_kgm2": _r(wheel_inertia_kgm2, 1), "tyre": tyre}
+
+
 def vehicle_data() -> dict:
     """The example vehicle (see ``inputs/README.md`` for the sources of every figure)."""
-    steer = dict(tyre="315/70 R22.5 (LI 156)", fz=iso28580_test_load_n(4000.0), inertia=2 * 11.6)
-    drive = dict(tyre="315/70 R22.5 (LI 154 dual)", fz=iso28580_test_load_n(3750.0), inertia=4 * 11.6)
-    trailer = dict(tyre="385/65 R22.5 (LI 164)", fz=iso28580_test_load_n(5000.0), inertia=2 * 14.7)
-    axles = [
-        {"rrc_iso": 0.0055, "fz_iso_n": steer["fz"], "load_share": 0.2, "twin_tyres": False,
-         "wheel_inertia_kgm2": _r(steer["inertia"], 1), "tyre": steer["tyre"]},
-        {"rrc_iso": 0.0065, "fz_iso_n": drive["fz"], "load_share": 0.25, "twin_tyres": True,
-         "wheel_inertia_kgm2": _r(drive["inertia"], 1), "tyre": drive["tyre"]},
-    ]
-    for share in (0.1833, 0.1833, 0.1834):
-        axles.append({"rrc_iso": 0.0055, "fz_iso_n": trailer["fz"], "load_share": share, "twin_tyres": False,
-                      "wheel_inertia_kgm2": _r(trailer["inertia"], 1), "tyre": trailer["tyre"]})
+    axles = [axle("315/70 R22.5 (LI 156)", 4000.0, 2 * 11.6, 0.0055, 0.2, False),
+             axle("315/70 R22.5 (LI 154 dual)", 3750.0, 4 * 11.6, 0.0065, 0.25, True)]
+    axles += [axle("385/65 R22.5 (LI 164)", 5000.0, 2 * 14.7, 0.0055, share, False)
+              for share in (0.1833, 0.1833, 0.1834)]
     curb, trailer_mass, gcw = 8229.0, 7500.0, 40000.0
     return {
         "name": "Synthetic Class-5-like 4x2 tractor with 3-axle semitrailer",
@@ -1199,14 +1198,8 @@ def bus_electrical_demand_w(led: bool = False) -> float:
 
 def bus_vehicle_data() -> dict:
     """The example 12 m low-floor city bus (see ``inputs/README.md`` for the sources of every figure)."""
-    front = dict(tyre="275/70 R22.5 (LI 152)", fz=iso28580_test_load_n(3550.0), inertia=2 * 9.7)
-    rear = dict(tyre="275/70 R22.5 (LI 148 dual)", fz=iso28580_test_load_n(3150.0), inertia=4 * 9.7)
-    axles = [
-        {"rrc_iso": 0.0060, "fz_iso_n": front["fz"], "load_share": 0.35, "twin_tyres": False,
-         "wheel_inertia_kgm2": _r(front["inertia"], 1), "tyre": front["tyre"]},
-        {"rrc_iso": 0.0070, "fz_iso_n": rear["fz"], "load_share": 0.65, "twin_tyres": True,
-         "wheel_inertia_kgm2": _r(rear["inertia"], 1), "tyre": rear["tyre"]},
-    ]
+    axles = [axle("275/70 R22.5 (LI 152)", 3550.0, 2 * 9.7, 0.0060, 0.35, False),
+             axle("275/70 R22.5 (LI 148 dual)", 3150.0, 4 * 9.7, 0.0070, 0.65, True)]
     curb, gvw, pax_kg = 11500.0, 18000.0, 68.0
     return {
         "name": "Synthetic 12 m low-floor 4x2 city bus",

@@ -196,16 +196,13 @@ def run(argv: list[str]) -> int | None:
 
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT, signal.SIGUSR1, signal.SIGUSR2):
         signal.signal(sig, forward)
-    while True:
-        try:
-            status = struct.unpack("!i", _recv_exact(sock, 4))[0]
-            break
-        except InterruptedError:
-            continue
-        except (OSError, ConnectionError):
-            print(f"ERROR: the worker process running this job ({pid}) was lost", file=sys.stderr)
-            return 1
-    sock.close()
+    try:  # a forwarded signal does not interrupt the wait (PEP 475: recv is retried)
+        status = struct.unpack("!i", _recv_exact(sock, 4))[0]
+    except (OSError, ConnectionError):
+        print(f"ERROR: the worker process running this job ({pid}) was lost", file=sys.stderr)
+        return 1
+    finally:
+        sock.close()
     return status
 
 
@@ -351,10 +348,8 @@ def serve(path: Path, key: str, idle_s: float = IDLE_S) -> int:
     sel = selectors.DefaultSelector()
     sel.register(listener, selectors.EVENT_READ, "accept")
     sel.register(rfd, selectors.EVENT_READ, "signal")
-    children: dict[int, socket.socket] = {}
-    commands: dict[int, list[str]] = {}  # pid -> the job's arguments (for the statistics)
-    done: list[dict] = []
-    jobs = 0
+    children: dict[int, tuple[socket.socket, list[str]]] = {}  # pid -> the client's connection, the job's arguments
+    done: list[dict] = []  # the ended jobs, for the statistics
     last_activity = time.monotonic()
     stopping = False
     try:
@@ -367,14 +362,12 @@ def serve(path: Path, key: str, idle_s: float = IDLE_S) -> int:
                     except BlockingIOError:
                         continue
                     last_activity = time.monotonic()
-                    inherited = [listener.fileno(), rfd, wfd, sel.fileno(), *(c.fileno() for c in children.values())]
+                    inherited = [listener.fileno(), rfd, wfd, sel.fileno(), *(c.fileno() for c, _ in children.values())]
                     taken = _take_job(conn, inherited)
                     if taken is None:
                         continue
-                    pid = taken[0]
-                    commands[pid] = taken[1]
-                    children[pid] = conn
-                    jobs += 1
+                    pid, argv = taken
+                    children[pid] = (conn, argv)
                     sel.register(conn, selectors.EVENT_READ, pid)
                 elif sk.data == "signal":
                     sigs = os.read(rfd, 512)
@@ -388,11 +381,10 @@ def serve(path: Path, key: str, idle_s: float = IDLE_S) -> int:
                         pass
                     sel.unregister(sk.fileobj)
             for pid, status, cpu_s in _reap():
-                conn = children.pop(pid, None)
-                if pid in commands:
-                    done.append({"argv": commands.pop(pid), "status": status, "cpu_s": round(cpu_s, 3)})
-                if conn is None:
+                if pid not in children:
                     continue
+                conn, argv = children.pop(pid)
+                done.append({"argv": argv, "status": status, "cpu_s": round(cpu_s, 3)})
                 try:
                     sel.unregister(conn)
                 except (KeyError, ValueError):
@@ -411,19 +403,19 @@ def serve(path: Path, key: str, idle_s: float = IDLE_S) -> int:
         except OSError:
             pass
         listener.close()
-        _write_stats(jobs, done)
+        _write_stats(done)
         lock.close()
     return 0
 
 
-def _write_stats(jobs: int, done: list[dict]) -> None:
+def _write_stats(done: list[dict]) -> None:
     target = os.environ.get(STATS_ENV)
     if not target:
         return
     import resource
 
     me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    stats = {"jobs": jobs, "server_cpu_s": me.ru_utime + me.ru_stime, "jobs_cpu_s": kids.ru_utime + kids.ru_stime,
+    stats = {"jobs": len(done), "server_cpu_s": me.ru_utime + me.ru_stime, "jobs_cpu_s": kids.ru_utime + kids.ru_stime,
              "job_list": done}
     tmp = f"{target}.{os.getpid()}.tmp"
     with open(tmp, "w") as fh:

@@ -16,6 +16,8 @@ over the WHTC and weighted for the mission (seed §4.1.2; ``engine_electric_powe
 """
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -83,16 +85,12 @@ class ComponentSet:
         return ComponentSet(self.cpar, self.ctab, cst, infos, self.whr)
 
 
-_NULL_WHR: list = []
-
-
+@functools.lru_cache(maxsize=None)
 def _null_whr():
     """The null WHR tables (built once per process; the loop never changes them)."""
-    if not _NULL_WHR:
-        from ..models.whr_mission import null_whr_tables
+    from ..models.whr_mission import null_whr_tables
 
-        _NULL_WHR.append(null_whr_tables())
-    return _NULL_WHR[0]
+    return null_whr_tables()
 
 
 def empty_components() -> ComponentSet:
