@@ -11,8 +11,10 @@ vehicles: []
 # thousands of vehicles), run when named: snakemake --cores all --config 'fleets=[tractor-4x2-options]'.
 fleets: []
 
-# Vehicles simulated by one job (the vehicle files and variants in batches of their own, each fleet in its own).
+# Vehicles simulated by one job: a fleet's vehicles in batches of `batch_size`, each fleet in its own; the
+# vehicle files and variants in batches of `vehicle_batch_size` (small: a study's few vehicles side by side).
 batch_size: 25
+vehicle_batch_size: 6
 
 # Run the jobs through a fork server that imports the scientific stack once (pipeline/worker.py; the same
 # artifacts, about 1 s of CPU less per job); not used under SLURM. false: every job starts its own Python.

@@ -42,8 +42,12 @@ from .workflow import is_id
 
 #: Folder of the fleet files below the inputs folder.
 FLEETS_DIR = "fleets"
-#: Vehicles simulated by one job unless the config's ``batch_size`` says otherwise. [vehicle]
+#: Fleet vehicles simulated by one job unless the config's ``batch_size`` says otherwise. [vehicle]
 DEFAULT_BATCH_SIZE = 25
+#: Vehicle files and variants simulated by one job unless the config's ``vehicle_batch_size`` says otherwise:
+#: a study's few vehicles in batches small enough to run side by side on a few cores (a job's start-up costs
+#: about 0.1 s of CPU through the fork server, :mod:`pipeline.worker`). [vehicle]
+DEFAULT_VEHICLE_BATCH_SIZE = 6
 #: Largest fleet expanded (base vehicles x combinations of the options, before ``sample``): a file cannot make
 #: the workflow build billions of vehicles. [vehicle]
 MAX_FLEET_VEHICLES = 200_000

@@ -388,3 +388,31 @@ def release_results_lock(results: str | Path) -> None:
         except OSError:
             pass
         os.close(fd)
+
+
+#: A statement at column 0 that starts an import: ``import x`` or ``from x import ...``, with its
+#: parenthesised or backslash-continued name list.
+_TOP_IMPORT_RE = re.compile(
+    r"^(?:import[ \t]+[^\n]*|from[ \t]+[.\w]+[ \t]+import[ \t]*(?:\([^)]*\)|(?:[^\n]*\\\n)*[^\n]*))",
+    re.MULTILINE,
+)
+
+
+def top_level_imports(source: str, filename: str = "<module>") -> list:
+    """The import statements in the body of a module (``ast.Import``/``ast.ImportFrom`` nodes, in order).
+
+    The workflow lists the package modules a rule's code imports at module level as the rule's inputs
+    (``rules/common.smk``, ``module_files``). Parsing only the statements that start an import at column 0
+    gives the same nodes as walking the body of the whole module's syntax tree, at a fraction of the cost
+    (Snakemake evaluates this for ~60 modules whenever it reads the workflow). A line inside a string that
+    looks like an import may add a module (one more input, never one less); if the extract does not parse,
+    the whole source is parsed.
+    """
+    import ast
+
+    snippet = "\n".join(m.group(0) for m in _TOP_IMPORT_RE.finditer(source))
+    try:
+        tree = ast.parse(snippet, filename=filename)
+    except SyntaxError:
+        tree = ast.parse(source, filename=filename)
+    return [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]

@@ -133,11 +133,11 @@ def _module_imports(name, origin):
     """pipeline.* modules imported at module level by a module (parsed, not imported)."""
     import ast
 
-    tree = ast.parse(Path(origin).read_text(), filename=origin)
+    nodes = study.top_level_imports(Path(origin).read_text(), origin)
     is_pkg = origin.endswith("__init__.py")
     base = name.split(".") if is_pkg else name.split(".")[:-1]
     found = set()
-    for node in tree.body:
+    for node in nodes:
         if isinstance(node, ast.Import):
             found.update(a.name for a in node.names if a.name.startswith("pipeline."))
         elif isinstance(node, ast.ImportFrom):
@@ -424,11 +424,14 @@ def _load_fleets():
 # fleet id -> expanded fleet; fleet id -> member id -> the member's vehicle data (not validated)
 FLEETS, MEMBER_SPECS = _load_fleets()
 BATCH_SIZE = int(config.get("batch_size", fleets.DEFAULT_BATCH_SIZE))
+VEHICLE_BATCH_SIZE = int(
+    config.get("vehicle_batch_size", fleets.DEFAULT_VEHICLE_BATCH_SIZE)
+)
 # batch name -> vehicle ids (the vehicle files and variants of the study)
 VEHICLE_BATCHES = dict(
     zip(
-        fleets.batch_names("batch", -(-len(VEHICLES) // BATCH_SIZE)),
-        fleets.batches(VEHICLES, BATCH_SIZE),
+        fleets.batch_names("batch", -(-len(VEHICLES) // VEHICLE_BATCH_SIZE)),
+        fleets.batches(VEHICLES, VEHICLE_BATCH_SIZE),
     )
 )
 BATCH_OF = {v: b for b, vs in VEHICLE_BATCHES.items() for v in vs}

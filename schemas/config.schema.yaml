@@ -30,8 +30,15 @@ properties:
     minimum: 1
     default: 25
     description: >-
-      vehicles simulated by one job (Python and the compiled simulation loop are loaded once per job);
-      the vehicle files and variants form batches of their own, each fleet its own
+      fleet vehicles simulated by one job (Python, the compiled simulation loop and the lab artifacts are
+      loaded once per job); each fleet forms batches of its own
+  vehicle_batch_size:
+    type: integer
+    minimum: 1
+    default: 6
+    description: >-
+      vehicle files and variants simulated by one job; smaller than a fleet's batches, so a study's few
+      vehicles simulate side by side on a few cores
   worker:
     enum: [true, false, "true", "false", "on", "off"]
     default: true

@@ -29,7 +29,7 @@ def test_imported_job_runs_to_completion(vecto_ref, tmp_path, job_name):
     assert proc.returncode == 0, proc.stderr
     results = tmp_path / "results"
     vehicles = sorted(p.stem for p in (inputs / "vehicles").glob("*.yaml"))
-    # every vehicle of the job in the first simulation batch (config batch_size 25)
+    # every vehicle of the job in the first simulation batch (config vehicle_batch_size 6)
     targets = [str(results / "simulation" / "batch-001")]
     proc = subprocess.run(
         [sys.executable, "-m", "snakemake", "--cores", "2", "--config", f"inputs={inputs}", f"results={results}",

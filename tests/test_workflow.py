@@ -74,8 +74,13 @@ def test_full_run_produces_every_artifact(example_run):
         assert (results / "whr" / whr.name / "whr_map.parquet").is_file()
     for gbx in (inputs / "gearboxes").iterdir():
         assert (results / "gearboxes" / gbx.name / "loss_map.parquet").is_file()
+    # the 3 vehicle files and 9 variants in batches of config vehicle_batch_size (6): batch-001, batch-002
+    batches = sorted(p.name for p in (results / "simulation").iterdir())
+    assert batches == ["batch-001", "batch-002"], batches
+    sizes = [len(list((results / "simulation" / b).glob("*/summary.parquet"))) for b in batches]
+    assert sizes == [6, 6], sizes
     for veh in (inputs / "vehicles").glob("*.yaml"):
-        assert (results / "simulation" / "batch-001" / veh.stem / "summary.parquet").is_file()
+        assert len(list((results / "simulation").glob(f"batch-*/{veh.stem}/summary.parquet"))) == 1, veh.stem
         assert (results / "declarations" / f"{veh.stem}.json").is_file()
         assert (results / "reports" / f"{veh.stem}.html").is_file()
     assert (results / "comparison.parquet").is_file()

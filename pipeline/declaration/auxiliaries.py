@@ -30,6 +30,8 @@ compare without regard to case and repeated spaces.
 """
 from __future__ import annotations
 
+import functools
+
 import re
 from dataclasses import dataclass
 from typing import Mapping, Sequence
@@ -60,7 +62,9 @@ def _norm(text: str) -> str:
     return " ".join(str(text).split()).lower()
 
 
+@functools.lru_cache(maxsize=None)
 def _matrix(version: str, name: str, model=AuxPowerTable, value: str = "power_w", parse=parse_float):
+    """Table ``name`` of ``version`` in long form, validated once per process (the frame is shared: read only)."""
     raw = read_raw_table(check_version(version), name)
     return raw, read_mission_matrix(raw, model, value, parse=parse, skip=lambda s: s in _NO_VALUE)
 
@@ -96,8 +100,7 @@ def alternator_efficiency(mission: str, version: str = DEFAULT_VERSION,
                           technology: str = STANDARD_ALTERNATOR) -> float:
     """Generic alternator efficiency of a mission (``VAUX/ALT-Tech.csv``: 0.7 for lorry missions). [-]"""
     mission = aux_mission(mission)
-    raw = read_raw_table(check_version(version), "VAUX/ALT-Tech.csv")
-    table = read_mission_matrix(raw, FactorTable, "factor", skip=lambda s: s in _NO_VALUE)
+    _raw, table = _matrix(version, "VAUX/ALT-Tech.csv", FactorTable, "factor")
     keys = list(dict.fromkeys(table["key"]))
     hit = table[(table["key"].map(_norm) == _norm(technology)) & (table["column"] == mission)]
     if hit.empty:
@@ -207,6 +210,7 @@ def _shares(cell: str) -> list[float] | None:
     return None if any(p is None for p in parts) else [float(p) for p in parts]
 
 
+@functools.lru_cache(maxsize=None)
 def _share_table(version: str, name: str, n_shares: int, model, value: str):
     """Long form of a table of ``a/b/c`` cells per mission: key ``<row key>|<share index>``."""
     raw = read_raw_table(check_version(version), name)
@@ -226,8 +230,7 @@ def _tech_factors(version: str, technology: str, eff_alt: float, n_shares: int, 
                   field: str) -> list[float]:
     """Scaling factor of each share for a steering-pump technology (``SP-Tech.csv``); ``N/eff_alt`` cells
     (electric pump, current tables) are divided by the alternator efficiency."""
-    raw = read_raw_table(check_version(version), "VAUX/SP-Tech.csv")
-    frame = _factor_frame(raw, lambda s: float(_ELECTRIC.match(s).group(1)) if _ELECTRIC.match(s) else parse_float(s))
+    raw, frame = _tech_table(version)
     names = list(dict.fromkeys(frame["key"]))
     match = [n for n in names if _norm(n) == _norm(technology)]
     if not match:
@@ -241,6 +244,14 @@ def _tech_factors(version: str, technology: str, eff_alt: float, n_shares: int, 
         factor = float(frame[(frame["key"] == match[0]) & (frame["column"] == raw.header[i])]["factor"].iloc[0])
         out.append(factor / eff_alt if _ELECTRIC.match(cell) else factor)
     return out
+
+
+@functools.lru_cache(maxsize=None)
+def _tech_table(version: str):
+    """``SP-Tech.csv`` of ``version``, raw and in long form (:func:`_factor_frame`), once per process."""
+    raw = read_raw_table(check_version(version), "VAUX/SP-Tech.csv")
+    return raw, _factor_frame(raw, lambda s: float(_ELECTRIC.match(s).group(1)) if _ELECTRIC.match(s)
+                              else parse_float(s))
 
 
 def _factor_frame(raw, parse):

@@ -3,7 +3,8 @@
 #   pip install -e '.[slurm]'
 #   snakemake --profile profiles/slurm
 #
-# Each simulation batch (config batch_size vehicles, every mission x loading of each) is one `sbatch`
+# Each simulation batch (config batch_size fleet vehicles or vehicle_batch_size vehicle files and variants,
+# every mission x loading of each) is one `sbatch`
 # job, the lab stage's and the reports' short jobs are bundled into few (groups below); the main snakemake process stays on the login node, submits and polls SLURM for the
 # jobs' states. Adapt the resources here (or in a copy of this profile per cluster): on the command
 # line, --default-resources and --set-resources replace the profile's whole lists, e.g.
@@ -25,7 +26,7 @@ default-resources:
 # Lab stage: small CSV -> Parquet conversions and fits (< 0.2 GB, seconds); reports and the
 # technology comparison render HTML and SVG plots from the modal traces (matplotlib).
 set-resources:
-  # a batch of up to batch_size (default 25) vehicles: ~0.4 GB peak RSS, about 1 s of CPU per vehicle with
+  # a batch of up to batch_size (default 25) fleet vehicles: ~0.4 GB peak RSS, about 1 s of CPU per vehicle with
   # 5-6 missions x loadings (the compiled loop is loaded from numba's cache that compile_kernel fills)
   simulate_batch:
     runtime: 30
