@@ -3,8 +3,8 @@ nothing to do, and ``python -m pipeline verify`` checks a delivered results fold
 
 Two real workflow runs of the bundled example, shared by every test of this module:
 
-* ``project-a``: a copy of the project (Snakefile, rules, package, inputs ...) in a temporary folder, run
-  there with the config file's defaults (``inputs``/``results`` relative to the project) except the worker:
+* ``project-a``: a copy of the project (Snakefile, rules, package, inputs ...) in a temporary folder (copied
+  and started when the tests are collected, :mod:`background`), run there with the config file's defaults (``inputs``/``results`` relative to the project) except the worker:
   every job starts its own Python (``worker=false``);
 * ``b``: the repository's workflow run on a copy of the inputs in another folder, into a results folder
   elsewhere, both given as absolute paths, its jobs run by the fork server (:mod:`pipeline.worker`; the
@@ -25,6 +25,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from background import Background, background, started
 
 REPO = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.workflow
@@ -64,12 +65,25 @@ def copy_project(dst: Path) -> Path:
     return dst
 
 
-@pytest.fixture(scope="module")
-def studies(tmp_path_factory, example_run):
+@background("studies")
+def _start_project_a(tmp_path_factory):
+    """``project-a``, copied and started when the tests are collected (:mod:`background`)."""
     base = tmp_path_factory.mktemp("portable")
     project = copy_project(base / "project-a")
     # the example fleet too, as the shared example run does (its dataset and report must move as well)
-    run(["snakemake", "--cores", "2", "--config", "fleets=[tractor-4x2-options]", "worker=false"], cwd=project)
+    bg = Background([sys.executable, "-m", "snakemake", "--cores", "2", "--config", "fleets=[tractor-4x2-options]",
+                     "worker=false"], project, base / "log")
+    bg.base, bg.project = base, project
+    return bg
+
+
+@pytest.fixture(scope="module")
+def studies(tmp_path_factory, example_run):
+    bg = started("studies", tmp_path_factory)
+    proc = bg.wait()
+    if proc.returncode != 0:
+        raise AssertionError(f"snakemake of project-a failed:\n{proc.stdout}\n{proc.stderr}")
+    base, project = bg.base, bg.project
     b_inputs, b_results = base / "lab-b" / "raw", base / "elsewhere" / "out-b"
     shutil.copytree(example_run[0], b_inputs)
     shutil.copytree(example_run[1], b_results, symlinks=True)

@@ -75,7 +75,7 @@ def test_full_run_produces_every_artifact(example_run):
     for gbx in (inputs / "gearboxes").iterdir():
         assert (results / "gearboxes" / gbx.name / "loss_map.parquet").is_file()
     # the 3 vehicle files and 9 variants in batches of config vehicle_batch_size (6): batch-001, batch-002
-    batches = sorted(p.name for p in (results / "simulation").iterdir())
+    batches = sorted(p.name for p in (results / "simulation").glob("batch-*"))
     assert batches == ["batch-001", "batch-002"], batches
     sizes = [len(list((results / "simulation" / b).glob("*/summary.parquet"))) for b in batches]
     assert sizes == [6, 6], sizes

@@ -16,6 +16,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from background import Background, background, started
 
 from pipeline.sim import kernel as K
 from pipeline.sim.jit import OneSignatureDispatcher, jit_enabled
@@ -104,9 +105,37 @@ KERNEL = """
 """
 
 
+def _start_cold_compile(tmp_path_factory):
+    """The cold compile of :data:`KERNEL` in an empty cache, started when the tests are collected
+    (:mod:`background`): it takes a minute of one core."""
+    folder = tmp_path_factory.mktemp("jit-cold")
+    path = folder / "script.py"
+    path.write_text(textwrap.dedent(KERNEL))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(folder / "numba-cache"), HDV_CO2_KERNEL="jit")
+    env.pop("NUMBA_DISABLE_JIT", None)
+    bg = Background([sys.executable, path], REPO, folder / "log", env=env)
+    bg.folder = folder
+    return bg
+
+
+if jit_enabled():
+    background("cold_kernel_compile")(_start_cold_compile)
+
+
+@pytest.fixture(scope="session")
+def cold_kernel_compile(tmp_path_factory):
+    """(the cold process's JSON line, the folder holding its script and numba cache)"""
+    if not jit_enabled():
+        pytest.skip("numba JIT disabled (NUMBA_DISABLE_JIT=1)")
+    bg = started("cold_kernel_compile", tmp_path_factory)
+    proc = bg.wait()
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1]), bg.folder
+
+
 @needs_jit
-def test_kernel_compiles_each_function_once_and_caches_it(tmp_path):
-    cold = _run(KERNEL, tmp_path)
+def test_kernel_compiles_each_function_once_and_caches_it(cold_kernel_compile):
+    cold, folder = cold_kernel_compile
     assert cold["status"]["compiled"] == 1 and cold["status"]["loaded"] == 0
     counts = cold["counts"]
     assert counts["run_kernel"] == 1
@@ -114,7 +143,7 @@ def test_kernel_compiles_each_function_once_and_caches_it(tmp_path):
     assert {n: c for n, c in counts.items() if c > 1} == {}
     assert sum(1 for c in counts.values() if c == 1) >= 20
     # a second process finds the compiled loop in the cache and compiles nothing
-    warm = _run(KERNEL, tmp_path)
+    warm = _run(KERNEL, folder)
     assert warm["status"]["compiled"] == 0 and warm["status"]["loaded"] == 1
     assert warm["status"]["signatures"] == cold["status"]["signatures"]
     # the ahead-of-time build (setup.py) compiles the same signature the simulation jobs call, and its
