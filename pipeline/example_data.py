@@ -7,7 +7,8 @@ set of raw component files and vehicle data in the formats of ``docs/architectur
   ``fuel_map.csv``, ``whtc.csv`` (a synthetic WHTC-like 1 Hz hot trace), ``whtc_measured.csv`` and
   ``exhaust_map.csv``;
 - ``gearboxes/amt12/`` and ``gearboxes/amt12-dd/``: a 12-speed AMT with axle (and a down-speeding
-  variant with a longer axle ratio): ``gearbox.yaml``, ``loss_tests.csv``;
+  variant with a longer axle ratio): ``gearbox.yaml``, ``loss_tests.csv``; ``gearboxes/amt6-bus/``: the city
+  bus's 6-speed gearbox with its axle;
 - ``alternators/alt-std/`` and ``alternators/alt-hi-eff/`` (28 V / 110 A, the tractor's) and
   ``alternators/alt-bus-std/`` and ``alternators/alt-bus-hi-eff/`` (28 V / 150 A, the city bus's): ISO 8854:2012
   §5.6 points and ``alternator.yaml``;
@@ -499,6 +500,11 @@ def vecto_type_torque_loss_nm(input_speed_rpm, input_torque_nm, lp: GearLossPara
 
 #: Gear ratios of the synthetic 12-speed AMT (generic public figures of a 12-speed HD AMT).
 AMT12_RATIOS = (14.93, 11.64, 9.02, 7.04, 5.64, 4.4, 3.39, 2.65, 2.05, 1.6, 1.28, 1.0)
+#: Gear ratios of the city bus's synthetic 6-speed gearbox: the published ratios of a six-speed city-bus
+#: automatic transmission (3.36 ... 0.62, direct 4th, two overdrives), simulated as an AMT (the pipeline has no
+#: torque-converter automatic model), and the bus's portal-axle ratio.
+BUS_GEAR_RATIOS = (3.36, 1.91, 1.42, 1.0, 0.72, 0.62)
+BUS_AXLE_RATIO = 6.2
 INDIRECT_GEAR_LOSS = GearLossParams(t0_nm=6.0, k_nm_per_rpm=0.004, efficiency=0.98)
 DIRECT_GEAR_LOSS = GearLossParams(t0_nm=3.0, k_nm_per_rpm=0.002, efficiency=0.995)
 AXLE_LOSS = GearLossParams(t0_nm=6.0, k_nm_per_rpm=0.005, efficiency=0.965)
@@ -1213,8 +1219,8 @@ def bus_vehicle_data() -> dict:
         "dynamic_wheel_radius_m": 0.465,
         "axles": axles,
         "engine": "e325",
-        "gearbox": "amt12",
-        "axle_ratio": 4.1,
+        "gearbox": "amt6-bus",
+        "axle_ratio": BUS_AXLE_RATIO,
         "alternator": "alt-bus-std",
         "shift": {
             "traction_interruption_s": 1.0, "torque_reserve": 0.2, "skip_gears": True, "early_upshift": True,
@@ -1369,6 +1375,13 @@ def build_example() -> dict[str, bytes]:
         wr.csv(f"gearboxes/{gid}/loss_tests.csv", ["gear", "input_speed_rpm", "input_torque_nm", "torque_loss_nm"],
                loss_test_rows(AMT12_RATIOS, seed), [None, 0, 0, 2],
                ["torque loss on the input side [N m]; gear 0 = axle (input = cardan shaft); negative torque = drag side"])
+    wr.yaml("gearboxes/amt6-bus/gearbox.yaml", {
+        "name": "Synthetic 6-speed city-bus gearbox with portal axle (simulated as AMT)", "synthetic": True,
+        "type": "AMT", "gear_ratios": list(BUS_GEAR_RATIOS), "axle_ratio": BUS_AXLE_RATIO,
+    }, "gear ratios (input/output speed) of gears 1..6 and the axle ratio; losses in loss_tests.csv")
+    wr.csv("gearboxes/amt6-bus/loss_tests.csv", ["gear", "input_speed_rpm", "input_torque_nm", "torque_loss_nm"],
+           loss_test_rows(BUS_GEAR_RATIOS, 4103), [None, 0, 0, 2],
+           ["torque loss on the input side [N m]; gear 0 = axle (input = cardan shaft); negative torque = drag side"])
 
     # ---- alternators
     alt_eta = {}
@@ -1522,6 +1535,7 @@ inputs/
   engines/e325/        engine.yaml, full_load.csv, fuel_map.csv, exhaust_map.csv, whtc.csv, whtc_measured.csv
   gearboxes/amt12/     gearbox.yaml, loss_tests.csv         (baseline, axle 2.64)
   gearboxes/amt12-dd/  gearbox.yaml, loss_tests.csv         (variant: down-speeding axle 2.53)
+  gearboxes/amt6-bus/  gearbox.yaml, loss_tests.csv         (city bus: 6 speeds, axle {BUS_AXLE_RATIO:g})
   alternators/alt-std/     iso8854_points.csv, alternator.yaml   (baseline, tractor: 28 V / 110 A)
   alternators/alt-hi-eff/  iso8854_points.csv, alternator.yaml   (variant)
   alternators/alt-bus-std/     iso8854_points.csv, alternator.yaml   (baseline, city bus: 28 V / 150 A, three)
@@ -1617,6 +1631,22 @@ axle {AXLE_LOSS.t0_nm:g} N·m, {AXLE_LOSS.k_nm_per_rpm:g} N·m/rpm, η = {AXLE_L
 Test grid: gears {', '.join(str(x) for x in GEAR_TEST_SPEEDS_RPM)} rpm × {', '.join(str(x) for x in GEAR_TEST_TORQUES_NM)} N·m;
 axle {', '.join(str(x) for x in AXLE_TEST_SPEEDS_RPM)} rpm × {', '.join(str(x) for x in AXLE_TEST_TORQUES_NM)} N·m.
 Outside this grid the lab stage extrapolates by its documented rule.
+
+## gearboxes/amt6-bus — the city bus's 6-speed gearbox with axle
+
+| file | columns [unit] | content |
+|---|---|---|
+| `gearbox.yaml` | schema `schemas/gearbox.schema.yaml` | type AMT, ratios {', '.join(f'{r:g}' for r in BUS_GEAR_RATIOS)}, axle {BUS_AXLE_RATIO:g} |
+| `loss_tests.csv` | `gear` (0 = axle, 1…6), `input_speed_rpm` [rpm], `input_torque_nm` [N·m], `torque_loss_nm` [N·m] | torque loss on the input side, drive (+) and drag (−) side |
+
+Ratios: the published ratios of a six-speed city-bus automatic transmission (direct 4th gear, two overdrives);
+axle {BUS_AXLE_RATIO:g}, a portal-axle ratio of 12 m city buses with such a gearbox (first gear {BUS_GEAR_RATIOS[0] * BUS_AXLE_RATIO:.1f},
+sixth {BUS_GEAR_RATIOS[-1] * BUS_AXLE_RATIO:.2f} overall). **Gap:** real city buses have a torque-converter automatic that shifts under
+load; the pipeline simulates no automatic transmission yet (schema type `AT` is accepted as data only), so
+this gearbox is declared and simulated as an AMT, with its clutch launch and the bus's traction interruption
+per shift (`shift.traction_interruption_s` of the vehicle), and without converter slip losses. Losses: the
+model and test grid of the 12-speed boxes above (indirect gears also for the overdrives, direct for the 4th),
+seed 4103.
 
 ## alternators/alt-std, alt-hi-eff (tractor) and alt-bus-std, alt-bus-hi-eff (city bus)
 
@@ -1741,11 +1771,12 @@ frontal area ~7.8 m²) with VECTO's speed-dependent cross-wind correction; dynam
 |---|---|---|---|---|---|---|
 {bus_axles}
 
-Powertrain: the example's engine `e325` and gearbox `amt12` with the bus's own axle ratio {bus['axle_ratio']} (vehicle
-`axle_ratio`), no retarder. **Gap:** the example has no bus-specific engine (city buses
-carry ~220–250 kW engines) and no torque-converter automatic transmission model, so the bus reuses the
-tractor's synthetic 325 kW engine and 12-speed AMT; its fuel figures are for this powertrain, not for a
-typical bus. Auxiliaries: fan, steering pump and air compressor (doors, kneeling, brakes) lumped as a constant
+Powertrain: the example's engine `e325` and the bus's 6-speed gearbox `amt6-bus` with its axle ratio
+{bus['axle_ratio']:g} (vehicle `axle_ratio`), no retarder. **Gaps:** the example has no bus-specific engine (city buses
+carry ~220–250 kW engines), so the bus reuses the tractor's synthetic 325 kW engine; and no torque-converter
+automatic transmission model, so the bus's six ratios are simulated as an AMT with a clutch launch and a
+1 s traction interruption per shift (see `gearboxes/amt6-bus` above); its fuel figures are for this
+powertrain, not for a typical bus. Auxiliaries: fan, steering pump and air compressor (doors, kneeling, brakes) lumped as a constant
 5.5 kW at the crankshaft.
 
 Electrical system (`components`, seed §4.3.4), sized like a 12 m city bus's:

@@ -59,8 +59,8 @@ $defs:
             default: conventional
             description: >
               conventional = voltage-regulated (supplies the demand, recharges below recharge_below_soc); smart =
-              charges at capacity in overrun (braking, coasting, motoring), relieves the engine in traction
-              (seed §4.3.4.3)
+              charges with braking energy only, as far as the engine stays in fuel cut-off (at capacity while
+              braking), relieves the engine in traction (seed §4.3.4.3)
           efficiency: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "used when the vehicle has no alternator map"}
           count:
             type: integer
@@ -72,6 +72,12 @@ $defs:
               the crankshaft with its pulley ratio and belt, in parallel on the bus and sharing the output
               equally (city buses carry two or three): output capacity count x the single capacity, loss
               count x the single loss at 1/count of the output
+          clutch:
+            type: boolean
+            default: false
+            description: >
+              alternator clutch (seed §4.3.4.3): the alternators are decoupled from the belt drive while they
+              deliver no current, so that they do not draw their zero-current (idling) loss of the ISO 8854 map
       battery:
         type: object
         additionalProperties: false

@@ -301,6 +301,26 @@ def test_gearbox_data(gid, axle):
         assert (top.torque_loss_nm / top.input_torque_nm < 0.05).all()
 
 
+def test_city_bus_gearbox_is_a_six_speed_with_its_axle():
+    """The bus's 6-speed (ratios of a six-speed city-bus automatic, simulated as AMT): direct 4th, two
+    overdrives, loss tests for the axle and all six gears; the bus declares it with the same axle ratio, so
+    that its top gear turns the engine at 50 km/h between idle and the fuel-map's optimum (1000-1300 rpm)."""
+    folder = INPUTS / "gearboxes" / "amt6-bus"
+    spec = load_yaml(folder / "gearbox.yaml")
+    ratios = spec["gear_ratios"]
+    assert spec["type"] == "AMT" and len(ratios) == 6 and np.all(np.diff(ratios) < 0)
+    assert ratios[3] == 1.0 and ratios[-1] < 1.0
+    lt = csv(folder / "loss_tests.csv")
+    assert sorted(lt.gear.unique()) == list(range(7)) and (lt.torque_loss_nm >= 0).all()
+    veh = load_yaml(INPUTS / "vehicles" / "citybus-12m.yaml")
+    assert veh["gearbox"] == "amt6-bus" and veh["axle_ratio"] == spec["axle_ratio"]
+    rpm_50 = 50.0 / 3.6 / veh["dynamic_wheel_radius_m"] * spec["axle_ratio"] * ratios[-1] * 30.0 / math.pi
+    assert 1000.0 <= rpm_50 <= 1300.0, rpm_50
+    # launch in 1st at idle (600 rpm): below the start speed of 1.5 m/s plus the clutch's slip
+    v_idle_1st = 600.0 * math.pi / 30.0 / (spec["axle_ratio"] * ratios[0]) * veh["dynamic_wheel_radius_m"]
+    assert 1.0 <= v_idle_1st <= 2.0, v_idle_1st
+
+
 def test_downspeeding_variant_differs_only_in_the_axle():
     a = load_yaml(INPUTS / "gearboxes" / "amt12" / "gearbox.yaml")
     b = load_yaml(INPUTS / "gearboxes" / "amt12-dd" / "gearbox.yaml")

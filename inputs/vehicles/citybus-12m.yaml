@@ -26,8 +26,8 @@ axles:
   wheel_inertia_kgm2: 38.8
   tyre: 275/70 R22.5 (LI 148 dual)
 engine: e325
-gearbox: amt12
-axle_ratio: 4.1
+gearbox: amt6-bus
+axle_ratio: 6.2
 alternator: alt-bus-std
 shift:
   traction_interruption_s: 1.0

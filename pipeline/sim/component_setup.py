@@ -183,6 +183,7 @@ def _electrical_row(spec: Mapping, tables: _Tables, demand_w: float, alternator_
     alt = spec.get("alternator") or {}
     cp[CM.E_ETA] = float(alt.get("efficiency", DEFAULT_ALTERNATOR_EFFICIENCY))
     cp[CM.E_SMART] = 1.0 if alt.get("strategy", "conventional") == "smart" else 0.0
+    cp[CM.E_CLUTCH] = 1.0 if alt.get("clutch", False) else 0.0
     cp[CM.E_MAP] = -1.0
     cp[CM.E_CAP] = -1.0
     k = alternator_count(alt)

@@ -23,8 +23,11 @@ written.  Within a step the state is the one at its start (explicit Euler).
 
 The operating point a step function sees is the engine side of the step: length, mean vehicle speed and
 acceleration, mean engine speed, the drivetrain torque at the crankshaft ``T_out`` (before auxiliaries and
-engine inertia: ``T_out < 0`` means the wheels drive the engine - braking, coasting, motoring), engine on/off
-and whether the drivetrain is engaged.  Fuel flow is computed after the loop (it does not feed back), so a
+engine inertia: ``T_out < 0`` means the wheels drive the engine - braking, coasting, motoring), engine on/off,
+whether the drivetrain is engaged, the motoring margin ``T_drag - (T_out + P_aux/omega + T_inertia)`` (engaged:
+the torque the components may draw with the engine staying on its motoring curve, in fuel cut-off; > 0 when
+the wheels deliver more than the engine's drag, its inertia and the mechanical auxiliaries absorb) and the
+friction brakes' power (> 0: the driver brakes because the engine and the components absorb too little).  Fuel flow is computed after the loop (it does not feed back), so a
 component that needs the exhaust state tabulates it over engine speed and torque.  The engine torque itself
 (``OP_T_ENG``, which includes the components' own power) is only known once the step is accepted: the update
 call passes it, the powertrain evaluation passes NaN.  A component may use it for its new state (e.g. the
@@ -66,7 +69,8 @@ KIND_WHR = 2      # waste heat recovery unit (pipeline.sim.whr_step.whr_componen
 
 # --- operating point handed to every step function -------------------------------------------------------
 OP_FIELDS = ("dt_s", "vehicle_speed_m_per_s", "acceleration_m_per_s2", "engine_speed_rad_per_s",
-             "drivetrain_torque_nm", "engine_on", "engaged", "engine_torque_nm")
+             "drivetrain_torque_nm", "engine_on", "engaged", "engine_torque_nm", "motoring_margin_nm",
+             "brake_power_w")
 OP_DT = 0
 OP_V = 1
 OP_A = 2
@@ -75,6 +79,8 @@ OP_T_OUT = 4
 OP_ENG_ON = 5
 OP_ENGAGED = 6
 OP_T_ENG = 7      # engine torque for the fuel map of the accepted step; NaN inside the powertrain evaluation
+OP_MARGIN = 8     # motoring margin T_drag - (T_out + P_aux/omega + T_inertia) [N m] (engaged steps; 0 disengaged)
+OP_P_BRAKE = 9    # power of the friction brakes [W] (>= 0)
 
 # --- electrical system: parameter columns ----------------------------------------------------------------
 E_DEMAND = 3      # electrical demand of the consumers and engine systems [W]
@@ -101,6 +107,7 @@ E_PDIS = 23       # discharge power limit at the terminals [W]
 E_TR_LO = 24      # smart, traction: battery share of the demand 0 at this SOC ...
 E_TR_HI = 25      # ... rising linearly to 1 at this SOC
 E_RECH_P = 26     # recharge power (conventional below E_SOC_REF; smart in traction below E_SOC_REF) [W]
+E_CLUTCH = 27     # 1: alternator clutch, the alternators are decoupled while they deliver no current
 
 #: Modal outputs of the electrical system, in the order of its ``outs``.
 ELECTRICAL_OUTPUTS = ("p_crank_w", "p_alternator_w", "p_battery_w", "i_battery_a", "p_battery_loss_w", "soc",
@@ -164,6 +171,58 @@ def grid(tab, o, nx, ny, x, y):
 
 
 @jit
+def alternator_output_for_input(tab, o, ns, npw, n_alt, p_in):
+    """Electrical output [W] of an alternator at speed ``n_alt`` [rpm] whose shaft takes ``p_in`` [W]: the
+    inverse of ``P_in = P_el + P_loss(n, P_el)`` on the ISO 8854 loss grid at ``tab[o:]`` (:func:`grid`;
+    seed §4.3.4.1).  At a fixed speed the bilinear loss is piecewise linear in ``P_el`` between the grid's power
+    nodes and constant beyond the last one, so the inverse is exact segment by segment.  0 when ``p_in`` does not
+    cover the loss at zero current."""
+    i, fx = _axis(tab, o, ns, n_alt)
+    i1 = i + 1 if ns > 1 else i
+    z = o + ns + npw
+    p0 = tab[o + ns]
+    f0 = p0 + (1.0 - fx) * tab[z + i * npw] + fx * tab[z + i1 * npw]
+    if p_in <= f0:
+        return 0.0
+    for j in range(1, npw):
+        p1 = tab[o + ns + j]
+        f1 = p1 + (1.0 - fx) * tab[z + i * npw + j] + fx * tab[z + i1 * npw + j]
+        if p_in < f1 and f1 > f0:
+            return p0 + (p_in - f0) * (p1 - p0) / (f1 - f0)
+        p0 = p1
+        f0 = f1
+    return p0 + (p_in - f0)
+
+
+@jit
+def alternator_crank_power(cp, tab, n_alt, p_el):
+    """Crankshaft power [W] of the alternators delivering ``p_el`` [W] at alternator speed ``n_alt`` [rpm]:
+    ``(P_el + P_loss(n, P_el)) / eta_belt`` with the ISO 8854 loss map, else ``P_el / eta / eta_belt``
+    (seed §4.3.4.1)."""
+    if cp[E_MAP] >= 0.0:
+        return (p_el + grid(tab, int(cp[E_MAP]), int(cp[E_MAP_NS]), int(cp[E_MAP_NP]), n_alt, p_el)) / cp[E_BELT]
+    return p_el / cp[E_ETA] / cp[E_BELT]
+
+
+@jit
+def alternator_output_for_crank_power(cp, tab, n_alt, p_crank):
+    """Inverse of :func:`alternator_crank_power`: the electrical output [W] the alternators deliver from the
+    crankshaft power ``p_crank`` [W] (0 when it does not cover their zero-current loss)."""
+    p_in = p_crank * cp[E_BELT]
+    if cp[E_MAP] >= 0.0:
+        return alternator_output_for_input(tab, int(cp[E_MAP]), int(cp[E_MAP_NS]), int(cp[E_MAP_NP]), n_alt, p_in)
+    return p_in * cp[E_ETA] if p_in > 0.0 else 0.0
+
+
+#: Torque [N m] by which the alternators charging with part of the motoring margin leave the engine above its
+#: motoring curve: ten times the driver solves' torque tolerance (``pipeline.sim.kernel.solve_acceleration``),
+#: so that a solve for the engine's motoring point (coasting, braking) finds the alternators at capacity rather
+#: than any point of the partial range, where the engine would sit on the curve whatever the load; 1e-6 N m
+#: costs no measurable fuel.
+PARTIAL_CHARGE_MARGIN_NM = 1e-6
+
+
+@jit
 def battery_current(p_term, u0, ri):
     """Battery current [A] (+ charging) for a terminal power ``p_term`` [W] (+ charging), seed Eq. 12.
 
@@ -220,13 +279,22 @@ def electrical_step(cp, tab, st, op, bus):
 
     - conventional (voltage-regulated): the alternator supplies the demand and recharges the battery with up
       to ``E_RECH_P`` while the SOC is below ``E_SOC_REF``; the battery covers what the alternator cannot;
-    - smart: in overrun (drivetrain engaged, ``T_out < 0``: the wheels drive the engine while braking,
-      coasting or motoring) the alternator runs at its capacity and charges the battery as far as it accepts;
-      in traction the battery supplies a share of the demand rising linearly from 0 at ``E_TR_LO`` to 1 at
-      ``E_TR_HI`` (relieving the engine), and below ``E_SOC_REF`` the alternator recharges with ``E_RECH_P``
-      in addition; with the engine running disengaged (idling, eco-roll, gear shifts: no power from the
-      wheels) the battery supplies the demand as long as the SOC is above ``E_SOC_REF``;
+    - smart: the alternator charges with braking energy only, i.e. only as far as the engine stays in fuel
+      cut-off (seed §4.3.4.3: charging "during coasting or braking").  Drivetrain engaged, with the motoring
+      margin ``m = T_drag - (T_out + P_aux/omega + T_inertia)`` (``OP_MARGIN``): while the friction brakes
+      work (``OP_P_BRAKE > 0``) or ``m omega`` covers the alternators' crank power at capacity, they run at
+      capacity; for ``0 < m omega`` below that they deliver what ``(m + PARTIAL_CHARGE_MARGIN_NM) omega`` at
+      the crankshaft gives through the belt and the ISO 8854 loss map (:func:`alternator_output_for_input`),
+      unless the traction rule asks for more; otherwise (``m <= 0``, the engine fires) the traction rule: the
+      battery supplies a share of the demand rising linearly from 0 at ``E_TR_LO`` to 1 at ``E_TR_HI``
+      (relieving the engine), and below ``E_SOC_REF`` the alternator recharges with ``E_RECH_P`` in addition.
+      With the engine running disengaged (idling, eco-roll, gear shifts: no power from the wheels) the
+      battery supplies the demand as long as the SOC is above ``E_SOC_REF``;
     - engine off: the battery supplies what it can.
+
+    Alternator clutch (``E_CLUTCH``, seed §4.3.4.3): while the alternators deliver no current they are
+    decoupled and draw nothing (without it they draw their zero-current loss from the map); with the margin
+    too small for any current they stay coupled, so that the engine's excess torque does not jump.
 
     Demand neither source can meet is reported (``p_unsupplied_w``), never dropped silently; power fed into
     the bus beyond what the battery accepts is reported as curtailed.  Outputs: :data:`ELECTRICAL_OUTPUTS`.
@@ -252,13 +320,12 @@ def electrical_step(cp, tab, st, op, bus):
         q_as = cp[E_Q_AH] * 3600.0
         p_ch, p_dis = battery_limits(soc, dt, q_as, cp[E_SOC_MIN], cp[E_SOC_MAX], u0, ri, cp[E_PCH], cp[E_PDIS])
     d_pos = demand if demand > 0.0 else 0.0
+    coupled = False
     recharge = cp[E_RECH_P] if cp[E_RECH_P] < p_ch else p_ch
     if not running:
         p_alt = 0.0
     elif cp[E_SMART] > 0.5:
-        if op[OP_ENGAGED] > 0.5 and op[OP_T_OUT] < 0.0:
-            p_alt = cap
-        elif op[OP_ENGAGED] > 0.5:
+        if op[OP_ENGAGED] > 0.5:
             lo = cp[E_TR_LO]
             hi = cp[E_TR_HI]
             share = 1.0 if soc >= hi else (0.0 if soc <= lo else (soc - lo) / (hi - lo))
@@ -268,6 +335,20 @@ def electrical_step(cp, tab, st, op, bus):
             p_alt = demand - from_batt
             if soc < cp[E_SOC_REF]:
                 p_alt = demand + recharge
+            margin = op[OP_MARGIN]
+            if op[OP_P_BRAKE] > 0.0:
+                p_alt = cap
+            elif margin > 0.0:
+                p_avail = margin * w_e
+                if cap < BIG and p_avail >= alternator_crank_power(cp, tab, n_alt, cap):
+                    p_alt = cap
+                else:
+                    p_sur = alternator_output_for_crank_power(cp, tab, n_alt,
+                                                              (margin + PARTIAL_CHARGE_MARGIN_NM) * w_e)
+                    if p_sur > p_alt:
+                        p_alt = p_sur
+                    if p_sur <= 0.0:
+                        coupled = True
         else:
             p_alt = demand - (d_pos if d_pos < p_dis else p_dis)
             if soc < cp[E_SOC_REF]:
@@ -301,12 +382,8 @@ def electrical_step(cp, tab, st, op, bus):
         loss_b = ri * i_b * i_b
         soc_new = soc + i_b * dt / q_as
     p_crank = 0.0
-    if running:
-        if cp[E_MAP] >= 0.0:
-            p_mech = p_alt + grid(tab, int(cp[E_MAP]), int(cp[E_MAP_NS]), int(cp[E_MAP_NP]), n_alt, p_alt)
-        else:
-            p_mech = p_alt / cp[E_ETA]
-        p_crank = p_mech / cp[E_BELT]
+    if running and (p_alt > 0.0 or coupled or cp[E_CLUTCH] < 0.5):
+        p_crank = alternator_crank_power(cp, tab, n_alt, p_alt)
     outs = (p_crank, p_alt, p_batt, i_b, loss_b, soc_new, unsupplied, curtailed)
     return p_crank, 0.0, outs, (soc_new, st[1], st[2], st[3])
 

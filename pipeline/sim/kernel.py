@@ -426,13 +426,15 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     p_aux = interp_tab(w_e, aux, 0, 1)
     p_comp = 0.0
     p_aux_all = p_aux
+    t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
+    t_st, t_drag, pt1 = full_load_at(w_e, fl)
     if pt[PT_CPAR].shape[0] > 0:
-        op = (dt, vavg, (v2 - v1) / dt, w_e, t_gin, 1.0, 1.0, math.nan)
+        # the motoring margin as components_update forms it from the step row (same operations, same bits)
+        op = (dt, vavg, (v2 - v1) / dt, w_e, t_gin, 1.0, 1.0, math.nan,
+              t_drag - t_gin - p_aux / w_e - (t_ine * w_e) / w_e, f_brake * vavg)
         p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], pt[PT_WHR], op)
         p_aux_all = p_aux + p_comp
-    t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
     t_fc = t_gin + p_aux_all / w_e + t_ine
-    t_st, t_drag, pt1 = full_load_at(w_e, fl)
     p_lim, p_dyn = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(par))
     t_full = p_lim / w_e
     return (v2, t_fc, t_full, t_drag, t_gin, w_e1, w_e2, f_air, f_roll, f_grad, f_inert, p_ax, p_gbx, p_ret,
@@ -755,8 +757,10 @@ def components_update(pt, out, n):
     if cpar.shape[0] == 0:
         return
     row = out[n]
-    op = (row[C_DT], 0.5 * (row[C_V1] + row[C_V2]), row[C_A], 0.5 * (row[C_WE1] + row[C_WE2]), row[C_TOUT],
-          row[C_ENG_ON], 1.0 if row[C_GEAR] > 0.5 else 0.0, row[C_TFC])
+    w_e = 0.5 * (row[C_WE1] + row[C_WE2])
+    op = (row[C_DT], 0.5 * (row[C_V1] + row[C_V2]), row[C_A], w_e, row[C_TOUT],
+          row[C_ENG_ON], 1.0 if row[C_GEAR] > 0.5 else 0.0, row[C_TFC],
+          row[C_TDRAG] - row[C_TOUT] - row[C_PAUX] / w_e - row[C_PINE] / w_e, row[C_PBRAKE])
     components_advance(cpar, pt[PT_CTAB], pt[PT_CST], pt[PT_WHR], op, row)
 
 
@@ -779,7 +783,7 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
     p_comp = 0.0
     p_aux_all = p_aux
     if pt[PT_CPAR].shape[0] > 0:
-        op = (dt, 0.5 * (v1 + v2), (v2 - v1) / dt, w_e, 0.0, 1.0, 0.0, math.nan)
+        op = (dt, 0.5 * (v1 + v2), (v2 - v1) / dt, w_e, 0.0, 1.0, 0.0, math.nan, 0.0, 0.0)
         p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], pt[PT_WHR], op)
         p_aux_all = p_aux + p_comp
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt

@@ -342,6 +342,12 @@ STAGE_CASES = [
     StageCase("alternator_count_not_integer", "simulate", "vehicle_alternator_count_not_integer.yaml", None,
               (E("vehicle_alternator_count_not_integer.yaml", "components[0].alternator.count is of type integer",
                  None, "components[0].alternator.count", "2.5 (line 105)"),)),
+    StageCase("alternator_clutch_not_boolean", "simulate", "vehicle_alternator_clutch_not_boolean.yaml", None,
+              (E("vehicle_alternator_clutch_not_boolean.yaml", "components[0].alternator.clutch is of type boolean",
+                 None, "components[0].alternator.clutch", '"yes" (line 103)'),)),
+    StageCase("alternator_clutch_misplaced", "simulate", "vehicle_alternator_clutch_misplaced.yaml", None,
+              (E("vehicle_alternator_clutch_misplaced.yaml", "known key", None, "components[0].alternator_clutch",
+                 "unknown key (line 103)"),)),
     StageCase("alternator_max_current_not_increasing", "simulate-alternator",
               "alternator_max_current_speeds_not_increasing.yaml", None,
               (E("alternator_max_current_speeds_not_increasing.yaml", "max_current: alternator speeds strictly "

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import copy
 import math
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from pipeline.models.auxiliaries import AlternatorAuxiliary
@@ -73,7 +75,7 @@ def test_alternator_crank_power_equals_the_auxiliary_model(example_inputs):
                               inp.alternator["belt_efficiency"])
     for rpm in (500.0, 600.0, 733.3, 1000.0, 1234.5, 1800.0, 2500.0):
         w = rpm * 2 * math.pi / 60
-        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0, math.nan)
+        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0, math.nan, -300.0, 0.0)
         pc, pb, outs, st = CM.electrical_step(comps.cpar[0], comps.ctab, comps.cst[0], op, 0.0)
         assert pc == pytest.approx(float(aux._crank_power(rpm)), rel=1e-12)
         # a demand above the capacity is reported, not dropped
@@ -90,7 +92,7 @@ def test_several_alternators_share_the_output(example_inputs):
                               inp.alternator["belt_efficiency"])
     for rpm in (600.0, 733.3, 1000.0, 1234.5, 1800.0):
         w = rpm * 2 * math.pi / 60
-        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0, math.nan)
+        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0, math.nan, -300.0, 0.0)
         pc, pb, outs, st = CM.electrical_step(comps.cpar[0], comps.ctab, comps.cst[0], op, 0.0)
         cap_one = float(inp.alternator_map.output_capacity_w(rpm * inp.alternator["pulley_ratio"]))
         if 1600.0 <= cap_one:
@@ -165,20 +167,34 @@ def test_smart_alternator_charges_in_overrun_and_relieves_the_engine_in_traction
     inp, r = smart_run
     m = r.modal_frame()
     st = r.steps
-    cap = inp.alternator_map.output_capacity_w(m["engine_speed_rpm"].to_numpy() * inp.alternator["pulley_ratio"])
-    overrun = (st[:, K.C_GEAR] > 0.5) & (st[:, K.C_TOUT] < 0.0)
-    traction = (st[:, K.C_GEAR] > 0.5) & (st[:, K.C_TOUT] > 0.0)
+    n_alt = m["engine_speed_rpm"].to_numpy() * inp.alternator["pulley_ratio"]
+    cap = inp.alternator_map.output_capacity_w(n_alt)
+    belt = inp.alternator["belt_efficiency"]
+    crank_at_cap = inp.alternator_map.mechanical_power_w(n_alt, cap) / belt
+    engaged = st[:, K.C_GEAR] > 0.5
+    w = 0.5 * (st[:, K.C_WE1] + st[:, K.C_WE2])
+    # the motoring margin from the step row: drag torque less drivetrain torque, auxiliaries and engine inertia
+    margin = st[:, K.C_TDRAG] - st[:, K.C_TOUT] - (st[:, K.C_PAUX] + st[:, K.C_PINE]) / w
+    overrun = engaged & ((st[:, K.C_PBRAKE] > 0.0) | (margin * w >= crank_at_cap))
+    traction = engaged & (st[:, K.C_TOUT] > 0.0)
     p_alt = m["p_electrical_alternator_kw"].to_numpy() * 1e3
     p_b = m["p_electrical_battery_kw"].to_numpy() * 1e3
     soc0 = np.r_[0.75, m["soc_percent"].to_numpy()[:-1] / 100.0]   # SOC at the start of each step
     demand = r.extra["components"].infos[0].demand_w
-    # overrun below the SOC ceiling: the alternator charges beyond the demand, the battery takes it
+    # braking, or a margin that covers the alternator at capacity, below the SOC ceiling: the alternator
+    # charges beyond the demand, the battery takes it
     charging = overrun & (soc0 < 0.9 - 1e-3) & (cap > demand + 10.0)
     assert charging.sum() > 50
     assert (p_alt[charging] > demand + 1.0).all() and (p_b[charging] > 1.0).all()
     # at its capacity, unless the battery's acceptance (charge power limit, SOC ceiling) is smaller
     assert np.all((np.abs(p_alt[charging] - cap[charging]) < 1e-6) | (p_b[charging] >= 2500.0 - 1e-6)
                   | (soc0[charging] > 0.85))
+    # charging with braking energy only: wherever the alternator delivers more than the demand above the
+    # traction recharge threshold (soc_initial), the engine is on its motoring curve (fuel cut-off) -- within
+    # the partial-charging offset of 1e-6 N m
+    beyond = engaged & (p_alt > demand + 1.0) & (soc0 >= 0.75)
+    assert beyond.sum() > 50
+    assert np.all(st[beyond, K.C_TFC] <= st[beyond, K.C_TDRAG] + 2e-6 * (1.0 + np.abs(st[beyond, K.C_TDRAG])))
     # traction with the SOC at or above the top of the share ramp (default [soc_initial, soc_max]): the
     # battery carries the whole demand, the engine drives only the alternator's idle loss
     full = traction & (soc0 >= 0.9 - 1e-12)
@@ -223,3 +239,91 @@ def test_charge_balance_iterate_or_correct(example_inputs, smart_run):
         assert si["fc_charge_balance_correction_g"] == 0.0
     # both ways of balancing the charge give the same fuel within the correction's own size
     assert si["fc_g_per_km"] == pytest.approx(s["fc_g_per_km"], rel=2e-3)
+
+
+# --- the smart strategy's overrun criterion and the alternator clutch, one step by hand ------------------------
+
+ALT_STD_POINTS = Path(__file__).resolve().parents[2] / "inputs" / "alternators" / "alt-std" / "iso8854_points.csv"
+
+
+def _iso_loss_at(alt_rpm):
+    """Loss points (P_el, P_mech - P_el) [W] of the raw ISO 8854 file at a measured alternator speed, with the
+    zero-current node: the loss is held constant below the lowest measured current (the map's documented clamp)."""
+    pts = pd.read_csv(ALT_STD_POINTS, comment="#")
+    p = pts[pts.alternator_speed_rpm == alt_rpm].sort_values("current_a")
+    p_el = (p.current_a * p.voltage_v).to_numpy()
+    p_mech = (p.input_torque_nm * alt_rpm * math.pi / 30.0).to_numpy()
+    loss = p_mech - p_el
+    return np.r_[0.0, p_el], np.r_[loss[0], loss]
+
+
+def _smart_cp(inputs, clutch):
+    inp = _electrical_vehicle(inputs, constant_power_w=1000.0, alternator={"strategy": "smart", "clutch": clutch},
+                              battery={"capacity_ah": 100.0, "soc_initial": 0.75, "soc_min": 0.5, "soc_max": 0.9,
+                                       "open_circuit_voltage_v": 25.6, "internal_resistance_ohm": 0.01,
+                                       "max_charge_power_w": 5000.0, "max_discharge_power_w": 5000.0},
+                              strategy={"traction_battery_share_soc": [0.6, 0.7], "recharge_below_soc": 0.55})
+    comps = build_components(inp.vehicle, "long-haul", 0.0, inp.alternator_map, inp.alternator, K.N_COL)
+    return comps
+
+
+def _step(comps, margin, p_brake=0.0, engaged=1.0, rpm=1000.0):
+    w = rpm * 2 * math.pi / 60
+    op = (0.5, 8.0, -0.5, w, -300.0, 1.0, engaged, math.nan, margin, p_brake)
+    pc, pb, outs, st = CM.electrical_step(comps.cpar[0], comps.ctab, comps.cst[0], op, 0.0)
+    return w, pc, outs
+
+
+@pytest.mark.parametrize("clutch", [False, True])
+def test_smart_alternator_charges_only_what_the_engine_in_fuel_cut_off_gives(example_inputs, clutch):
+    """Engine at 1000 rpm, alternator (alt-std, pulley 3, V-belt 0.95) at 3000 rpm, a measured speed of the
+    ISO 8854 file: capacity 28 V x 85.5 A = 2394 W, crankshaft power there 13.807 N m x 3000 rpm / 0.95.  SOC
+    0.75 above the traction share ramp [0.6, 0.7]: in traction the battery carries the whole 1000 W demand."""
+    comps = _smart_cp(example_inputs, clutch)
+    p_el, loss = _iso_loss_at(3000.0)
+    cap = 28.0 * 85.5
+    crank_cap = 13.807 * 3000.0 * math.pi / 30.0 / 0.95
+    assert p_el[-1] == pytest.approx(cap) and p_el[-1] + loss[-1] == pytest.approx(crank_cap * 0.95)
+    # the margin covers the alternator at capacity: fuel cut-off with it at capacity
+    w, pc, outs = _step(comps, 6000.0 / (1000.0 * 2 * math.pi / 60))
+    assert outs[1] == pytest.approx(cap, rel=1e-9) and pc == pytest.approx(crank_cap, rel=1e-9)
+    assert outs[2] == pytest.approx(cap - 1000.0, rel=1e-9)          # the battery takes the surplus
+    # braking (friction brakes at work): at capacity whatever the margin
+    w, pc, outs = _step(comps, -50.0, p_brake=20000.0)
+    assert outs[1] == pytest.approx(cap, rel=1e-9)
+    # a margin of 2000 W at the crankshaft: the alternator takes that (plus 1e-6 N m), the engine stays in
+    # cut-off; electrical output from the inverse of P_in = P_el + P_loss on the measured points by hand
+    m = 2000.0 / (1000.0 * 2 * math.pi / 60)
+    w, pc, outs = _step(comps, m)
+    target_in = (m + CM.PARTIAL_CHARGE_MARGIN_NM) * w * 0.95
+    assert pc == pytest.approx((m + 1e-6) * w, rel=1e-12)
+    assert outs[1] == pytest.approx(float(np.interp(target_in, p_el + loss, p_el)), rel=1e-9)
+    assert 1000.0 < outs[1] < cap
+    # the engine fires (negative margin): no charging beyond the traction rule; the battery carries the demand,
+    # the alternator delivers nothing and draws its zero-current loss -- the loss at the lowest measured current
+    # (23.8 A) held constant down to zero -- unless the clutch decouples it
+    idle_crank = (3.487 * 3000.0 * math.pi / 30.0 - 28.0 * 23.8) / 0.95
+    assert loss[0] / 0.95 == pytest.approx(idle_crank)
+    w, pc, outs = _step(comps, -20.0)
+    assert outs[1] == 0.0 and outs[2] == pytest.approx(-1000.0)
+    assert pc == (0.0 if clutch else pytest.approx(idle_crank, rel=1e-9))
+    # a margin too small for any current (100 W < the zero-current loss): coupled, drawing that loss
+    w, pc, outs = _step(comps, 100.0 / (1000.0 * 2 * math.pi / 60))
+    assert outs[1] == 0.0 and pc == pytest.approx(idle_crank, rel=1e-9)
+    # engine running disengaged (a stop), SOC above the recharge threshold: the battery supplies the demand
+    w, pc, outs = _step(comps, 0.0, engaged=0.0)
+    assert outs[1] == 0.0 and pc == (0.0 if clutch else pytest.approx(idle_crank, rel=1e-9))
+
+
+def test_alternator_output_for_input_inverts_the_crank_power(example_inputs):
+    """The inverse used for partial charging, against the forward map, at measured and unmeasured speeds."""
+    comps = _smart_cp(example_inputs, False)
+    cp, tab = comps.cpar[0], comps.ctab
+    for n_alt in (1500.0, 1800.0, 2400.0, 3000.0, 4500.0, 7000.0):
+        for p in (10.0, 300.0, 900.0, 1600.0, 2300.0, 2800.0):
+            c = CM.alternator_crank_power(cp, tab, n_alt, p)
+            assert c == pytest.approx(float(example_inputs.alternator_map.mechanical_power_w(n_alt, p)) / 0.95,
+                                      rel=1e-12)
+            assert CM.alternator_output_for_crank_power(cp, tab, n_alt, c) == pytest.approx(p, rel=1e-9)
+        assert CM.alternator_output_for_crank_power(cp, tab, n_alt, 0.5 * CM.alternator_crank_power(
+            cp, tab, n_alt, 0.0)) == 0.0
