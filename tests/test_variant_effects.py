@@ -59,11 +59,13 @@ def test_led_lighting_saves_on_the_city_bus(comparison):
     assert ((ch < 0.0) & (ch >= -3.0 * 1.1 * 1.5)).all(), ch.tolist()
 
 
-@pytest.mark.xfail(strict=True, reason="with three 150 A alternators, 3.5 kW demand and a 5.2 kW LFP buffer "
-                                       "battery the smart strategy saves -0.33 / -0.24 % (low / reference): the "
-                                       "bus is in fuel cut-off 7.7 % of the mission, which collects 0.83 kWh of "
-                                       "8.2 kWh (worth -1 to -1.5 % at most), and charging in overrun with the engine "
-                                       "fired costs fuel (docs/validation.md, technology variants)")
+@pytest.mark.xfail(strict=True, reason="charging with braking energy only (never with the engine fired), three "
+                                       "150 A alternators, 3.5 kW demand and a 5.2 kW LFP buffer battery, the smart "
+                                       "strategy saves -0.58 / -0.66 % (low / reference; -0.87 / -0.99 % with an "
+                                       "alternator clutch, a side run): the bus brakes engaged, in fuel cut-off, "
+                                       "6 % of the mission, which collects 0.62 kWh of 8.1 kWh at the alternators' "
+                                       "and the pack's power limits; another 10 % it brakes with the clutch open "
+                                       "(docs/validation.md, technology variants)")
 def test_smart_alternator_on_the_city_bus_is_of_the_studys_order(comparison):
     lo, hi = band(SMART_ALTERNATOR_CITY_BUS)
     ch = changes(comparison, "citybus-12m-smart-alternator", "urban-bus")
