@@ -99,7 +99,7 @@ variants:
       alternator: alt-bus-hi-eff
   citybus-12m-smart-alternator:
     base: citybus-12m
-    description: smart alternator charging the battery in overrun and relieving the engine in traction (seed §4.3.4.3)
+    description: smart alternator charging the battery with braking energy only (engine in fuel cut-off) and relieving the engine in traction (seed §4.3.4.3)
     overrides:
       components.0.alternator.strategy: smart
       # buffer battery sized for the strategy: in overrun the three alternators' surplus over the demand
