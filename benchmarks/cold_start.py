@@ -25,6 +25,7 @@ cold workflow run from ``results/benchmarks/`` and the load average, since the m
     workflow cores=<n> worker=on|off jobs=<n> cold_wall_s=<x> cold_cpu_s=<y> warm_wall_s=<x> warm_cpu_s=<y> ...
     job <rule/wildcards> wall_s=<x> [cpu_s=<y>]
     served <subcommand> jobs=<n> cpu_s=<sum> max_cpu_s=<x>      (worker on: the cold run's jobs by subcommand)
+    timeline first_job_s=<t> lab_s=<a>-<b> simulate_s=<a>-<b> report_s=<a>-<b> ... end_s=<t>   (worker on)
 
     python benchmarks/cold_start.py [--cores 2] [--repeat 1] [--only compile|workflow] [--worker on|off|both]
                                     [--keep]
@@ -131,12 +132,37 @@ def run_workflow(copy: Path, cores: int, worker: bool, stats: Path) -> tuple[flo
     the worker's list of jobs with their CPU time)."""
     cmd = [sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet", "all",
            "--config", f"worker={str(worker).lower()}"]
+    t0 = time.time()
     wall, cpu = timed(cmd, copy, **({WORKER_STATS_ENV: str(stats)} if worker else {}))
     served, served_jobs = 0, []
     if worker:
         served, worker_cpu, served_jobs = stop_worker(copy, stats)
         cpu += worker_cpu
+        for job in served_jobs:  # seconds since Snakemake started
+            job["start"], job["end"] = job["start"] - t0, job["end"] - t0
     return wall, cpu, served, served_jobs
+
+
+#: Stages of the timeline: subcommand -> stage (the rest: lab).
+STAGES = {"simulate-batch": "simulate", "report": "report", "compare": "compare"}
+
+
+def timeline(jobs: list, wall: float) -> str:
+    """When the served jobs of each stage ran (seconds since Snakemake started) and the cores' idle share: the
+    run's critical path at a glance."""
+    if not jobs or "start" not in jobs[0]:
+        return "timeline (no job times)"
+    spans: dict[str, list[float]] = {}
+    for job in jobs:
+        stage = STAGES.get(job["argv"][0] if job["argv"] else "", "lab")
+        lo, hi = spans.get(stage, [job["start"], job["end"]])
+        spans[stage] = [min(lo, job["start"]), max(hi, job["end"])]
+    first = min(j["start"] for j in jobs)
+    parts = [f"first_job_s={first:.1f}"]
+    parts += [f"{stage}_s={lo:.1f}-{hi:.1f}" for stage, (lo, hi) in sorted(spans.items(), key=lambda kv: kv[1][0])]
+    busy = sum(j["end"] - j["start"] for j in jobs)
+    parts.append(f"end_s={wall:.1f} served_busy_s={busy:.1f}")
+    return "timeline " + " ".join(parts)
 
 
 def bench_workflow(tmp: Path, cores: int, worker: bool) -> list[str]:
@@ -159,6 +185,8 @@ def bench_workflow(tmp: Path, cores: int, worker: bool) -> list[str]:
         by_command.setdefault(job["argv"][0] if job["argv"] else "?", []).append(float(job["cpu_s"]))
     for name, cpus in sorted(by_command.items(), key=lambda kv: -sum(kv[1])):
         lines.append(f"served {name} jobs={len(cpus)} cpu_s={sum(cpus):.1f} max_cpu_s={max(cpus):.1f}")
+    if worker:
+        lines.append(timeline(cold_jobs, cw))
     return lines
 
 

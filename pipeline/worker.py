@@ -44,8 +44,9 @@ from pathlib import Path
 
 #: Environment variable that enables the worker for ``python -m pipeline`` (``1``; anything else: off).
 ENV = "HDV_CO2_WORKER"
-#: When set to a file path: the server writes its job count and CPU time (its own and its children's) there as
-#: JSON when it ends (``benchmarks/cold_start.py``: the jobs' CPU time is not the client processes').
+#: When set to a file path: the server writes its job count and CPU time (its own and its children's), and each
+#: job's arguments, CPU time, start and end (epoch seconds) there as JSON when it ends
+#: (``benchmarks/cold_start.py``: the jobs' CPU time is not the client processes').
 STATS_ENV = "HDV_CO2_WORKER_STATS"
 #: Seconds a server without jobs stays up.
 IDLE_S = 20.0
@@ -348,7 +349,8 @@ def serve(path: Path, key: str, idle_s: float = IDLE_S) -> int:
     sel = selectors.DefaultSelector()
     sel.register(listener, selectors.EVENT_READ, "accept")
     sel.register(rfd, selectors.EVENT_READ, "signal")
-    children: dict[int, tuple[socket.socket, list[str]]] = {}  # pid -> the client's connection, the job's arguments
+    # pid -> the client's connection, the job's arguments, its start (epoch seconds, for the statistics)
+    children: dict[int, tuple[socket.socket, list[str], float]] = {}
     done: list[dict] = []  # the ended jobs, for the statistics
     last_activity = time.monotonic()
     stopping = False
@@ -362,12 +364,13 @@ def serve(path: Path, key: str, idle_s: float = IDLE_S) -> int:
                     except BlockingIOError:
                         continue
                     last_activity = time.monotonic()
-                    inherited = [listener.fileno(), rfd, wfd, sel.fileno(), *(c.fileno() for c, _ in children.values())]
+                    inherited = [listener.fileno(), rfd, wfd, sel.fileno(),
+                                 *(c.fileno() for c, _, _ in children.values())]
                     taken = _take_job(conn, inherited)
                     if taken is None:
                         continue
                     pid, argv = taken
-                    children[pid] = (conn, argv)
+                    children[pid] = (conn, argv, time.time())
                     sel.register(conn, selectors.EVENT_READ, pid)
                 elif sk.data == "signal":
                     sigs = os.read(rfd, 512)
@@ -383,8 +386,9 @@ def serve(path: Path, key: str, idle_s: float = IDLE_S) -> int:
             for pid, status, cpu_s in _reap():
                 if pid not in children:
                     continue
-                conn, argv = children.pop(pid)
-                done.append({"argv": argv, "status": status, "cpu_s": round(cpu_s, 3)})
+                conn, argv, started = children.pop(pid)
+                done.append({"argv": argv, "status": status, "cpu_s": round(cpu_s, 3),
+                             "start": round(started, 3), "end": round(time.time(), 3)})
                 try:
                     sel.unregister(conn)
                 except (KeyError, ValueError):
