@@ -16,6 +16,8 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from .svgchart import Chart, Panel, colormap, nice_ticks, text_width
+
 RC = {
     "svg.hashsalt": "hdv-co2-pipeline",
     "svg.fonttype": "none",
@@ -84,52 +86,86 @@ def _no_data(ax, text: str) -> None:
 
 
 # ------------------------------------------------------------------------------------------------
-# Per mission × loading
+# Audit report figures (pipeline.report.svgchart: fixed layout, SVG written directly)
+
+RIGHT_IN = 0.2  # right margin of a figure without colour bar [in]
+
+
+def _stack(chart: Chart, ratios: Sequence[float], left_in: float = 0.75, bottom_in: float = 0.55,
+           top_in: float = 0.15, right_in: float = RIGHT_IN, gap_in: float = 0.17) -> list[Panel]:
+    """Panels stacked top to bottom with heights in ``ratios`` (shared x axis: tick labels on the last)."""
+    total = chart.height / 72.0 - bottom_in - top_in - gap_in * (len(ratios) - 1)
+    panels, top = [], top_in
+    for k, r in enumerate(ratios):
+        h = total * r / sum(ratios)
+        p = chart.panel(left_in, chart.height / 72.0 - top - h, right_in, top)
+        p.show_xticklabels = k == len(ratios) - 1
+        panels.append(p)
+        top += h + gap_in
+    return panels
+
+
+def _share_x(panels: Sequence[Panel]) -> None:
+    """One x range and one set of x ticks for all ``panels`` (the union of their data ranges)."""
+    lims = [p.limits()[0] for p in panels if any(b[0] == "x" for b in p._bounds)]
+    if not lims:
+        return
+    lim = (min(l[0] for l in lims), max(l[1] for l in lims))
+    ticks = panels[-1]._ticks("x", lim)
+    for p in panels:
+        p.xlim = lim
+        p.xticks = ticks
 
 
 def speed_altitude_svg(fig_id: str, distance_m, target_kmh, actual_kmh, altitude_m) -> str:
     """Target and actual speed [km/h] and altitude [m] over distance [km]."""
-    def build(fig, axes):
-        ax1, ax2 = axes[0, 0], axes[1, 0]
-        s_km = np.asarray(distance_m, dtype=float) / 1000.0
-        if target_kmh is not None:
-            ax1.plot(s_km, target_kmh, color=COLOURS[1], lw=0.9, label="target speed")
-        if actual_kmh is not None:
-            ax1.plot(s_km, actual_kmh, color=COLOURS[0], lw=0.9, label="actual speed")
-        if target_kmh is None and actual_kmh is None:
-            _no_data(ax1, "speed not recorded")
-        ax1.set_ylabel("speed [km/h]")
-        ax1.legend(loc="lower right", bbox_to_anchor=(1.0, 1.01), ncols=2, borderaxespad=0.0)  # clear of the traces
-        if altitude_m is not None:
-            ax2.plot(s_km, altitude_m, color=COLOURS[2], lw=0.9)
-        else:
-            _no_data(ax2, "altitude/gradient not recorded")
-        ax2.set_ylabel("altitude [m]")
-        ax2.set_xlabel("distance [km]")
-    return _render(build, fig_id, 7.5, 3.8, 2, 1, sharex=True, height_ratios=[2, 1], top_in=0.3)
+    chart = Chart(7.5, 3.8)
+    ax1, ax2 = _stack(chart, (2, 1), top_in=0.3)
+    s_km = np.asarray(distance_m, dtype=float) / 1000.0
+    if target_kmh is not None:
+        ax1.plot(s_km, target_kmh, COLOURS[1], 0.9, label="target speed")
+    if actual_kmh is not None:
+        ax1.plot(s_km, actual_kmh, COLOURS[0], 0.9, label="actual speed")
+    if target_kmh is None and actual_kmh is None:
+        ax1.no_data("speed not recorded")
+    ax1.ylabel = "speed [km/h]"
+    ax1.legend("lower right", ncols=2, outside=True)  # above the axes, clear of the traces
+    if altitude_m is not None:
+        ax2.plot(s_km, altitude_m, COLOURS[2], 0.9)
+    else:
+        ax2.no_data("altitude/gradient not recorded")
+    ax2.ylabel = "altitude [m]"
+    ax2.xlabel = "distance [km]"
+    if np.isfinite(s_km).any():
+        ax2._bounds.append(("x", float(np.nanmin(s_km)), float(np.nanmax(s_km))))
+    _share_x([ax1, ax2])
+    return chart.svg(fig_id)
 
 
 def gear_engine_speed_svg(fig_id: str, time_s, gear, engine_speed_rpm) -> str:
     """Gear [-] and engine speed [rpm] over time [s]."""
-    def build(fig, axes):
-        ax1, ax2 = axes[0, 0], axes[1, 0]
-        t = np.asarray(time_s, dtype=float)
-        if gear is not None:
-            from matplotlib.ticker import MaxNLocator
-
-            ax1.step(t, gear, where="post", color=COLOURS[4], lw=0.8)
-            ax1.set_ylim(bottom=-0.5)
-            ax1.yaxis.set_major_locator(MaxNLocator(integer=True, nbins=7))
-        else:
-            _no_data(ax1, "gear not recorded")
-        ax1.set_ylabel("gear [-]")
-        if engine_speed_rpm is not None:
-            ax2.plot(t, engine_speed_rpm, color=COLOURS[0], lw=0.7)
-        else:
-            _no_data(ax2, "engine speed not recorded")
-        ax2.set_ylabel("engine speed [rpm]")
-        ax2.set_xlabel("time [s]")
-    return _render(build, fig_id, 7.5, 3.6, 2, 1, sharex=True)
+    chart = Chart(7.5, 3.6)
+    ax1, ax2 = _stack(chart, (1, 1))
+    t = np.asarray(time_s, dtype=float)
+    if gear is not None:
+        g = np.asarray(gear, dtype=float)
+        ax1.plot(t, g, COLOURS[4], 0.8, step=True)
+        top = float(np.nanmax(g)) if np.isfinite(g).any() else 1.0
+        ax1.ylim = (-0.5, top + 0.05 * (top + 0.5))
+        ax1.y_integer = True
+    else:
+        ax1.no_data("gear not recorded")
+    ax1.ylabel = "gear [-]"
+    if engine_speed_rpm is not None:
+        ax2.plot(t, engine_speed_rpm, COLOURS[0], 0.7)
+    else:
+        ax2.no_data("engine speed not recorded")
+    ax2.ylabel = "engine speed [rpm]"
+    ax2.xlabel = "time [s]"
+    if np.isfinite(t).any():
+        ax2._bounds.append(("x", float(np.nanmin(t)), float(np.nanmax(t))))
+    _share_x([ax1, ax2])
+    return chart.svg(fig_id)
 
 
 def _grid_arrays(grid: pd.DataFrame):
@@ -148,11 +184,57 @@ def _grid_arrays(grid: pd.DataFrame):
 
 def fuel_levels(lo: float, hi: float, target: int = 10) -> np.ndarray:
     """Contour levels [g/h] at round values (multiples of 1, 2 or 5 × 10^k) between ``lo`` and ``hi``."""
-    from matplotlib.ticker import MaxNLocator
-
-    levels = MaxNLocator(nbins=target, steps=[1, 2, 5, 10]).tick_values(lo, hi)
+    levels = nice_ticks(lo, hi, target, steps=(1, 2, 5, 10))
     levels = levels[(levels > lo) & (levels < hi)]
     return levels if levels.size >= 2 else np.linspace(lo, hi, 12)
+
+
+def _dedupe(seg: np.ndarray) -> np.ndarray:
+    """A contour line without repeated consecutive points."""
+    if len(seg) < 2:
+        return seg
+    keep = np.ones(len(seg), dtype=bool)
+    keep[1:] = np.any(np.diff(seg, axis=0) != 0, axis=1)
+    return seg[keep]
+
+
+class FuelMapContours:
+    """Contour lines (and filled bands) of a fuel-map grid at :func:`fuel_levels`, computed once per
+    report with contourpy and drawn by every figure on the map.  ``allsegs[i]`` are the lines [(x, y)
+    arrays of n × 2] of ``levels[i]``; ``bands[i]`` the rings of the area between ``levels[i]`` and
+    ``levels[i + 1]`` (the first band from the map's minimum, the last up to its maximum)."""
+
+    def __init__(self, grid: pd.DataFrame | None):
+        self.levels: np.ndarray = np.zeros(0)
+        self.allsegs: list[list[np.ndarray]] = []
+        self.bands: list[list[np.ndarray]] = []
+        self.band_edges: list[float] = []
+        self.speed = self.torque = None
+        if grid is None or not len(grid):
+            return
+        n, t, z = _grid_arrays(grid)
+        if not (np.isfinite(z).sum() >= 4 and n.size >= 2 and t.size >= 2):
+            return
+        import contourpy
+
+        zmin, zmax = float(np.nanmin(z)), float(np.nanmax(z))
+        self.speed, self.torque = n, t
+        self.levels = fuel_levels(zmin, zmax)
+        gen = contourpy.contour_generator(n, t, np.ma.masked_invalid(z), line_type=contourpy.LineType.Separate,
+                                          fill_type=contourpy.FillType.OuterCode)
+        self.allsegs = [[_dedupe(np.asarray(s, dtype=float)) for s in gen.lines(float(v))] for v in self.levels]
+        self.band_edges = [zmin] + [float(v) for v in self.levels] + [zmax]
+        for a, b in zip(self.band_edges[:-1], self.band_edges[1:]):
+            rings = []
+            points, codes = gen.filled(a, b)
+            for pts, cds in zip(points, codes):
+                starts = list(np.flatnonzero(np.asarray(cds) == 1)) + [len(cds)]
+                rings += [np.asarray(pts[i:j], dtype=float) for i, j in zip(starts[:-1], starts[1:]) if j - i >= 3]
+            self.bands.append(rings)
+
+    @property
+    def defined(self) -> bool:
+        return self.levels.size > 0
 
 
 def contour_label_positions(cs, speed: np.ndarray, torque: np.ndarray, min_gap: float = 0.09) -> list:
@@ -161,7 +243,8 @@ def contour_label_positions(cs, speed: np.ndarray, torque: np.ndarray, min_gap: 
     Automatic placement puts the labels of the high levels where the lines crowd together along the
     full-load curve.  Here each level's label goes to the point of its line that lies deepest inside the
     map (largest distance, in axis-normalised units, to the edge of the defined region), and a level whose
-    best point is closer than ``min_gap`` to a label already placed gets none.  Deterministic.
+    best point is closer than ``min_gap`` to a label already placed gets none.  Deterministic.  ``cs`` has
+    the lines per level as ``cs.allsegs`` (:class:`FuelMapContours`).  Returns (x, y, level index).
     """
     x0, x1 = float(np.min(speed)), float(np.max(speed))
     y0, y1 = float(np.min(torque)), float(np.max(torque))
@@ -194,49 +277,55 @@ def contour_label_positions(cs, speed: np.ndarray, torque: np.ndarray, min_gap: 
         if not np.isfinite(score[k]):
             continue
         placed.append((float(u[k, 0]), float(u[k, 1])))
-        out.append((float(pts[k, 0]), float(pts[k, 1])))
+        out.append((float(pts[k, 0]), float(pts[k, 1]), i))
     return out
 
 
-def _fuel_map_axes(ax, grid: pd.DataFrame | None, full_load: pd.DataFrame | None, filled: bool) -> None:
-    if grid is not None and len(grid):
-        n, t, z = _grid_arrays(grid)
-        if np.isfinite(z).sum() >= 4 and n.size >= 2 and t.size >= 2:
-            levels = fuel_levels(float(np.nanmin(z)), float(np.nanmax(z)))
-            if filled:
-                cs = ax.contourf(n, t, z, levels=levels, cmap="viridis", alpha=0.85)
-                ax.figure.colorbar(cs, ax=ax, label="fuel [g/h]", shrink=0.9)
-            else:
-                cs = ax.contour(n, t, z, levels=levels, cmap="viridis", linewidths=0.6)
-                positions = contour_label_positions(cs, n, t)
-                if positions:
-                    ax.clabel(cs, fmt="%.0f", fontsize=6.5, manual=positions, inline_spacing=2)
+def _fuel_map_panel(ax: Panel, contours: FuelMapContours, full_load: pd.DataFrame | None, filled: bool) -> None:
+    if contours.defined:
+        lv = contours.levels
+        lo, hi = contours.band_edges[0], contours.band_edges[-1]
+        span = (hi - lo) or 1.0
+        if filled:
+            for a, b, rings in zip(contours.band_edges[:-1], contours.band_edges[1:], contours.bands):
+                if rings:
+                    ax.polygons([(r[:, 0], r[:, 1]) for r in rings], colormap("viridis", ((a + b) / 2 - lo) / span),
+                                opacity=0.85)
+            ax.colour_bar("fuel [g/h]", "viridis", lo, hi, levels=contours.band_edges, ticks=[float(v) for v in lv])
+        else:
+            for v, segs in zip(lv, contours.allsegs):
+                colour = colormap("viridis", (float(v) - float(lv[0])) / ((float(lv[-1]) - float(lv[0])) or 1.0))
+                for seg in segs:
+                    ax.plot(seg[:, 0], seg[:, 1], colour, 0.6)
+            for x, y, i in contour_label_positions(contours, contours.speed, contours.torque):
+                ax.text(x, y, f"{float(lv[i]):.0f}", size=6.5, colour=colormap(
+                    "viridis", (float(lv[i]) - float(lv[0])) / ((float(lv[-1]) - float(lv[0])) or 1.0)),
+                    anchor="middle", halo=True)
     if full_load is not None and len(full_load):
         fl = full_load.sort_values("engine_speed_rpm")
-        ax.plot(fl["engine_speed_rpm"], fl["max_torque_nm"], color="#000000", lw=1.2, label="full load")
-        ax.plot(fl["engine_speed_rpm"], fl["motoring_torque_nm"], color="#000000", lw=1.0, ls="--",
-                label="motoring")
+        ax.plot(fl["engine_speed_rpm"], fl["max_torque_nm"], "#000000", 1.2, label="full load")
+        ax.plot(fl["engine_speed_rpm"], fl["motoring_torque_nm"], "#000000", 1.0, dash="3.7,1.6", label="motoring")
         lo, hi = float(fl["motoring_torque_nm"].min()), float(fl["max_torque_nm"].max())
-        ax.set_ylim(lo - 0.08 * (hi - lo), hi + 0.12 * (hi - lo))
-    ax.set_xlabel("engine speed [rpm]")
-    ax.set_ylabel("engine torque [N·m]")
+        ax.ylim = (lo - 0.08 * (hi - lo), hi + 0.12 * (hi - lo))
+    ax.xlabel = "engine speed [rpm]"
+    ax.ylabel = "engine torque [N·m]"
 
 
 def operating_points_svg(fig_id: str, grid: pd.DataFrame | None, full_load: pd.DataFrame | None,
-                         speed_rpm, torque_nm) -> str:
-    """Engine operating points on the fuel map (g/h contours) with full-load and motoring curves."""
-    def build(fig, axes):
-        ax = axes[0, 0]
-        _fuel_map_axes(ax, grid, full_load, filled=False)
-        if speed_rpm is not None and torque_nm is not None and len(speed_rpm):
-            ax.scatter(speed_rpm, torque_nm, s=3, color=COLOURS[1], alpha=0.6, lw=0, label="operating points")
-            # never hide a point outside the curves: widen the limits to every operating point
-            y0, y1 = ax.get_ylim()
-            x0, x1 = ax.get_xlim()
-            ax.set_ylim(min(y0, float(np.min(torque_nm))), max(y1, float(np.max(torque_nm))))
-            ax.set_xlim(min(x0, float(np.min(speed_rpm))), max(x1, float(np.max(speed_rpm))))
-        ax.legend(loc="upper right")
-    return _render(build, fig_id, 7.5, 3.8)
+                         speed_rpm, torque_nm, contours: FuelMapContours | None = None) -> str:
+    """Engine operating points on the fuel map (g/h contours) with full-load and motoring curves
+    (``contours`` of ``grid``: computed here unless given)."""
+    chart = Chart(7.5, 3.8)
+    ax = chart.panel(0.75, 0.55, RIGHT_IN, 0.15)
+    _fuel_map_panel(ax, contours if contours is not None else FuelMapContours(grid), full_load, filled=False)
+    if speed_rpm is not None and torque_nm is not None and len(speed_rpm):
+        ax.scatter(speed_rpm, torque_nm, COLOURS[1], size=1.0, opacity=0.6, label="operating points")
+        # never hide a point outside the curves: widen the limits to every operating point
+        (x0, x1), (y0, y1) = ax.limits()
+        ax.ylim = (min(y0, float(np.min(torque_nm))), max(y1, float(np.max(torque_nm))))
+        ax.xlim = (min(x0, float(np.min(speed_rpm))), max(x1, float(np.max(speed_rpm))))
+    ax.legend("upper right")
+    return chart.svg(fig_id)
 
 
 ENERGY_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
@@ -265,40 +354,48 @@ def energy_groups(row: Mapping[str, float]) -> list[tuple[str, float]]:
 
 def energy_breakdown_svg(fig_id: str, series: Sequence[tuple[str, list[tuple[str, float]]]]) -> str:
     """Grouped horizontal bar chart of the energy breakdown [kWh]; ``series`` = [(loading, groups)]."""
-    def build(fig, axes):
-        ax = axes[0, 0]
-        if not series:
-            _no_data(ax, "no energy data")
-            return
-        labels = [g for g, _ in series[0][1]]
-        y = np.arange(len(labels))
-        h = 0.8 / len(series)
-        for i, (name, groups) in enumerate(series):
-            vals = [v for _, v in groups]
-            ax.barh(y + (i - (len(series) - 1) / 2) * h, vals, height=h, color=COLOURS[i % len(COLOURS)], label=name)
-        ax.set_yticks(y, labels)
-        ax.invert_yaxis()
-        ax.axvline(0, color="#000000", lw=0.6)
-        ax.set_xlabel("energy over the cycle [kWh]")
-        ax.legend(loc="lower right")
-    return _render(build, fig_id, 7.5, 0.45 * 8 + 0.8, left_in=1.9)
+    names = [g for g, _ in series[0][1]] if series else []
+    left = max([1.9] + [text_width(g, 8.0) / 72.0 + 0.2 for g in names])  # room for the longest group name
+    chart = Chart(7.5, 0.45 * 8 + 0.8)
+    ax = chart.panel(left, 0.55, RIGHT_IN, 0.15)
+    if not series:
+        ax.no_data("no energy data")
+        return chart.svg(fig_id)
+    labels = [g for g, _ in series[0][1]]
+    y = np.arange(len(labels))
+    h = 0.8 / len(series)
+    for i, (name, groups) in enumerate(series):
+        vals = [v for _, v in groups]
+        ax.bars(y + (i - (len(series) - 1) / 2) * h, vals, h, COLOURS[i % len(COLOURS)], horizontal=True, label=name)
+    ax.yticks = (list(map(float, y)), labels)
+    ax.ylim = (-0.6, len(labels) - 0.4)
+    ax.invert_y = True
+    ax.vline(0.0, "#000000", 0.6)
+    ax.xlabel = "energy over the cycle [kWh]"
+    ax.legend("lower right")
+    return chart.svg(fig_id)
 
 
 def co2_summary_svg(fig_id: str, rows: Sequence[Mapping], weighted_g_per_km: float | None,
                     weighted_label: str = "weighted") -> str:
     """CO2 [g/km] per mission × loading with the weighted result as a line (legend ``weighted_label``)."""
-    def build(fig, axes):
-        ax = axes[0, 0]
-        labels = [f"{r['mission']}\n{r['loading']}" for r in rows]
-        vals = [float(r["co2_g_per_km"]) for r in rows]
-        ax.bar(np.arange(len(rows)), vals, color=COLOURS[0], width=0.6)
-        ax.set_xticks(np.arange(len(rows)), labels)
-        if weighted_g_per_km is not None:
-            ax.axhline(weighted_g_per_km, color=COLOURS[1], lw=1.2, ls="--",
-                       label=f"{weighted_label} {weighted_g_per_km:.1f} g/km")
-            ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.01), borderaxespad=0.0)
-        ax.set_ylabel("CO₂ [g/km]")
-    return _render(build, fig_id, 7.5, 3.3, bottom_in=0.7, top_in=0.4)
+    chart = Chart(7.5, 3.3)
+    ax = chart.panel(0.75, 0.7, RIGHT_IN, 0.4)
+    labels = [f"{r['mission']}\n{r['loading']}" for r in rows]
+    vals = [float(r["co2_g_per_km"]) for r in rows]
+    x = np.arange(len(rows), dtype=float)
+    ax.bars(x, vals, 0.6, COLOURS[0])
+    ax.xticks = (list(x), labels)
+    ax.xlim = (-0.6, len(rows) - 0.4) if rows else (0.0, 1.0)
+    ax.y_margin = 0.05
+    if weighted_g_per_km is not None:
+        ax.hline(weighted_g_per_km, COLOURS[1], 1.2, dash="4.4,1.9",
+                 label=f"{weighted_label} {weighted_g_per_km:.1f} g/km")
+        ax.legend("lower left", outside=True)
+    (y0, y1) = ax.limits()[1]
+    ax.ylim = (0.0, y1)
+    ax.ylabel = "CO₂ [g/km]"
+    return chart.svg(fig_id)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -306,16 +403,16 @@ def co2_summary_svg(fig_id: str, rows: Sequence[Mapping], weighted_g_per_km: flo
 
 
 def fuel_map_svg(fig_id: str, grid: pd.DataFrame | None, full_load: pd.DataFrame | None,
-                 points: pd.DataFrame | None) -> str:
+                 points: pd.DataFrame | None, contours: FuelMapContours | None = None) -> str:
     """Fuel map [g/h] (filled contours on the dense grid) with the measured points and the curves."""
-    def build(fig, axes):
-        ax = axes[0, 0]
-        _fuel_map_axes(ax, grid, full_load, filled=True)
-        if points is not None and len(points):
-            ax.scatter(points["engine_speed_rpm"], points["torque_nm"], s=5, color="#ffffff",
-                       edgecolors="#000000", linewidths=0.4, label="measured points")
-        ax.legend(loc="upper right")
-    return _render(build, fig_id, 7.5, 4.0)
+    chart = Chart(7.5, 4.0)
+    ax = chart.panel(0.75, 0.55, 1.05, 0.15)
+    _fuel_map_panel(ax, contours if contours is not None else FuelMapContours(grid), full_load, filled=True)
+    if points is not None and len(points):
+        ax.scatter(points["engine_speed_rpm"], points["torque_nm"], "#ffffff", size=1.6, edge="#000000",
+                   edge_width=0.4, label="measured points")
+    ax.legend("upper right")
+    return chart.svg(fig_id)
 
 
 def _loss_lines(loss_map: pd.DataFrame, gear: int):
@@ -331,81 +428,82 @@ def loss_maps_svg(fig_id: str, loss_map: pd.DataFrame) -> str:
     its input torque range is the gearbox output's, about ten times the gears'), at the grid speed nearest
     each map's median grid speed.  Gears in sequential colours with the gear number at the line end;
     legend below the axes."""
-    def build(fig, axes):
-        from matplotlib import colormaps
-
-        ax, axa = axes[0, 0], axes[0, 1]
-        gears = sorted(int(g) for g in pd.unique(loss_map["gear"]) if int(g) != 0)
-        cmap = colormaps["viridis"]
-        ends = []
-        for i, g in enumerate(gears):
-            ref, x, y = _loss_lines(loss_map, g)
-            colour = cmap(0.9 * i / max(1, len(gears) - 1))
-            ax.plot(x, y, color=colour, lw=1.0, label=f"gear {g} @ {ref:.0f} rpm")
-            if x.size:
-                ends.append((float(y[-1]), float(x[-1]), g, colour))
-        # gear number at the line end, unless it would sit on another's (lines that coincide: legend only)
-        if ends:
-            span = max(e[0] for e in ends) - min(min(e[0] for e in ends), 0.0) or 1.0
-            last = None
-            for y_end, x_end, g, colour in sorted(ends):
-                if last is None or y_end - last >= 0.05 * span:
-                    ax.annotate(str(g), (x_end, y_end), xytext=(2, 0), textcoords="offset points", fontsize=6.5,
-                                color=colour, va="center")
-                    last = y_end
-        if not gears:
-            _no_data(ax, "no gear loss maps")
-        ax.set_xlabel("gearbox input torque [N·m]")
-        ax.set_ylabel("torque loss [N·m]")
-        ax.set_title("gearbox, per gear")
-        ax.margins(x=0.08)
-        if 0 in set(int(g) for g in pd.unique(loss_map["gear"])):
-            ref, x, y = _loss_lines(loss_map, 0)
-            axa.plot(x, y, color=COLOURS[1], lw=1.2, label=f"axle @ {ref:.0f} rpm")
-            axa.set_title(f"axle @ {ref:.0f} rpm")
-        else:
-            _no_data(axa, "no axle loss map")
-        axa.set_xlabel("axle input torque [N·m]")
-        axa.set_ylabel("torque loss [N·m]")
-        handles, names = ax.get_legend_handles_labels()
-        if handles:
-            fig.legend(handles, names, loc="lower center", ncols=min(4, len(handles)), bbox_to_anchor=(0.5, 0.0),
-                       fontsize=7)
-    rows = -(-len([g for g in pd.unique(loss_map["gear"]) if int(g) != 0]) // 4)
+    gears_all = [int(g) for g in pd.unique(loss_map["gear"])]
+    gears = sorted(g for g in gears_all if g != 0)
+    rows = -(-len(gears) // 4)
     bottom = 0.75 + 0.17 * max(rows, 1)
-    return _render(build, fig_id, 7.5, 3.4 + 0.17 * max(rows, 1), 1, 2, bottom_in=bottom, left_in=0.7, top_in=0.3,
-                   gridspec_kw={"width_ratios": [2.2, 1.0], "wspace": 0.32})
+    width, height, left, top, right = 7.5, 3.4 + 0.17 * max(rows, 1), 0.7, 0.3, RIGHT_IN
+    chart = Chart(width, height)
+    inner = width - left - right
+    gap = 0.32 * inner / (3.2 + 0.32)  # wspace 0.32 of the mean panel width
+    w_gear = (inner - gap) * 2.2 / 3.2
+    ax = chart.panel(left, bottom, width - left - w_gear, top)
+    axa = chart.panel(left + w_gear + gap, bottom, right, top)
+    ends = []
+    for i, g in enumerate(gears):
+        ref, x, y = _loss_lines(loss_map, g)
+        colour = colormap("viridis", 0.9 * i / max(1, len(gears) - 1))
+        ax.plot(x, y, colour, 1.0, label=f"gear {g} @ {ref:.0f} rpm")
+        if x.size:
+            ends.append((float(y[-1]), float(x[-1]), g, colour))
+    # gear number at the line end, unless it would sit on another's (lines that coincide: legend only)
+    if ends:
+        span = max(e[0] for e in ends) - min(min(e[0] for e in ends), 0.0) or 1.0
+        last = None
+        for y_end, x_end, g, colour in sorted(ends):
+            if last is None or y_end - last >= 0.05 * span:
+                ax.text(x_end, y_end, str(g), size=6.5, colour=colour, dx=2.0)
+                last = y_end
+    if not gears:
+        ax.no_data("no gear loss maps")
+    ax.xlabel = "gearbox input torque [N·m]"
+    ax.ylabel = "torque loss [N·m]"
+    ax.title = "gearbox, per gear"
+    ax.x_margin = 0.08
+    if 0 in set(gears_all):
+        ref, x, y = _loss_lines(loss_map, 0)
+        axa.plot(x, y, COLOURS[1], 1.2, label=f"axle @ {ref:.0f} rpm")
+        axa.title = f"axle @ {ref:.0f} rpm"
+    else:
+        axa.no_data("no axle loss map")
+    axa.xlabel = "axle input torque [N·m]"
+    axa.ylabel = "torque loss [N·m]"
+    if ax.handles:
+        chart.legend(ax.handles, ncols=min(4, len(ax.handles)), size=7.0)
+    return chart.svg(fig_id)
 
 
 def alternator_map_svg(fig_id: str, alt: pd.DataFrame) -> str:
     """Alternator efficiency [-] over electrical power [W] at each alternator speed of the grid."""
-    def build(fig, axes):
-        ax = axes[0, 0]
-        speeds = np.unique(alt["alternator_speed_rpm"].to_numpy(dtype=float))
-        step = max(1, int(np.ceil(speeds.size / 8)))
-        for i, n in enumerate(speeds[::step]):
-            d = alt[alt["alternator_speed_rpm"] == n].sort_values("electrical_power_w")
-            ax.plot(d["electrical_power_w"], d["efficiency"], color=COLOURS[i % len(COLOURS)], lw=0.9,
-                    label=f"{n:.0f} rpm")
-        if "measured" in alt.columns:
-            m = alt[alt["measured"].astype(bool)]
-            ax.scatter(m["electrical_power_w"], m["efficiency"], s=8, color="#000000", label="measured")
-        ax.set_xlabel("electrical power [W]")
-        ax.set_ylabel("efficiency [-]")
-        ax.legend(loc="lower right", ncols=3)
-    return _render(build, fig_id, 7.5, 3.4)
+    chart = Chart(7.5, 3.4)
+    ax = chart.panel(0.75, 0.55, RIGHT_IN, 0.15)
+    speeds = np.unique(alt["alternator_speed_rpm"].to_numpy(dtype=float))
+    step = max(1, int(np.ceil(speeds.size / 8)))
+    for i, n in enumerate(speeds[::step]):
+        d = alt[alt["alternator_speed_rpm"] == n].sort_values("electrical_power_w")
+        ax.plot(d["electrical_power_w"], d["efficiency"], COLOURS[i % len(COLOURS)], 0.9, label=f"{n:.0f} rpm")
+    if "measured" in alt.columns:
+        m = alt[alt["measured"].astype(bool)]
+        ax.scatter(m["electrical_power_w"], m["efficiency"], "#000000", size=1.6, label="measured")
+    ax.xlabel = "electrical power [W]"
+    ax.ylabel = "efficiency [-]"
+    ax.legend("lower right", ncols=3)
+    return chart.svg(fig_id)
 
 
 def whr_map_svg(fig_id: str, whr: pd.DataFrame) -> str:
     """WHR electrical power [kW] over exhaust enthalpy flow [kW], coloured by exhaust temperature."""
-    def build(fig, axes):
-        ax = axes[0, 0]
-        sc = ax.scatter(whr["exhaust_enthalpy_flow_kw"], whr["electrical_power_kw"], c=whr["exhaust_temperature_c"],
-                        cmap="plasma", s=10)
-        fig.colorbar(sc, ax=ax, label="exhaust temperature [°C]")
-        ax.set_xlabel("exhaust enthalpy flow [kW]")
-        ax.set_ylabel("WHR electrical power [kW]")
-    return _render(build, fig_id, 7.5, 3.4)
+    chart = Chart(7.5, 3.4)
+    ax = chart.panel(0.75, 0.55, 1.15, 0.15)
+    temp = whr["exhaust_temperature_c"].to_numpy(dtype=float)
+    lo, hi = (float(np.nanmin(temp)), float(np.nanmax(temp))) if np.isfinite(temp).any() else (0.0, 1.0)
+    span = (hi - lo) or 1.0
+    ax.scatter(whr["exhaust_enthalpy_flow_kw"], whr["electrical_power_kw"],
+               [colormap("plasma", (v - lo) / span) for v in temp], size=1.8)
+    ax.colour_bar("exhaust temperature [°C]", "plasma", lo, hi)
+    ax.xlabel = "exhaust enthalpy flow [kW]"
+    ax.ylabel = "WHR electrical power [kW]"
+    return chart.svg(fig_id)
 
 
 def comparison_svg(fig_id: str, comp: pd.DataFrame) -> str:

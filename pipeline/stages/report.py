@@ -340,6 +340,7 @@ def build_report_context(declaration_path: str, vehicle_path: str, summary_path:
     grid = artifacts.get("fuel_map_grid", (None, None, None))[1]
     full_load = artifacts.get("full_load", (None, None, None))[1]
     points = artifacts.get("fuel_map", (None, None, None))[1]
+    contours = plots.FuelMapContours(grid)  # once: drawn by the fuel map and every operating-point figure
 
     # summary
     summary_rows_ctx = []
@@ -412,7 +413,8 @@ def build_report_context(declaration_path: str, vehicle_path: str, summary_path:
                     caption=f"{m} · {l}: engine operating points (rounded to {OP_SPEED_STEP_RPM:.0f} rpm × "
                             f"{OP_TORQUE_STEP_NM:.0f} N·m, deduplicated) on the "
                             "fuel map [g/h] with the full-load and motoring curves.",
-                    svg=Markup(plots.operating_points_svg(f"fig-opp-{rid}", grid, full_load, n_op, t_op)))))
+                    svg=Markup(plots.operating_points_svg(f"fig-opp-{rid}", grid, full_load, n_op, t_op,
+                                                                          contours)))))
                 absent = [q for q in ("speed_target_kmh", "speed_kmh", "gear", "engine_speed_rpm", "engine_torque_nm")
                           if q not in cols]
                 if absent:
@@ -444,7 +446,7 @@ def build_report_context(declaration_path: str, vehicle_path: str, summary_path:
             id="fig-fuel-map", kind="fuel-map",
             caption="Engine fuel map [g/h] interpolated on the dense grid (inside the convex hull of the measured "
                     "points), measured points, full-load and motoring curves.",
-            svg=Markup(plots.fuel_map_svg("fig-fuel-map", grid, full_load, points))))
+            svg=Markup(plots.fuel_map_svg("fig-fuel-map", grid, full_load, points, contours))))
     fuel_map_policy = []
     fuel_map_coverage = []
     if "fuel_map" in artifacts:
