@@ -206,9 +206,14 @@ def unique_operating_points(speed_rpm: np.ndarray, torque_nm: np.ndarray,
     n = np.asarray(speed_rpm, dtype=float)
     t = np.asarray(torque_nm, dtype=float)
     ok = np.isfinite(n) & np.isfinite(t)
-    pts = np.unique(np.column_stack([np.round(n[ok] / speed_step) * speed_step,
-                                     np.round(t[ok] / torque_step) * torque_step]), axis=0)
-    return pts[:, 0], pts[:, 1]
+    i = np.round(n[ok] / speed_step).astype(np.int64)
+    j = np.round(t[ok] / torque_step).astype(np.int64)
+    if i.size == 0:
+        return np.zeros(0), np.zeros(0)
+    # one integer key per lattice point, ordered as (speed, torque): unique on integers, not on rows
+    j0, span = j.min(), int(j.max() - j.min()) + 1
+    key = np.unique(i * span + (j - j0))
+    return (key // span) * speed_step, (key % span + j0) * torque_step
 
 
 def envelope_indices(series: list, max_points: int = 2000) -> np.ndarray:
@@ -231,16 +236,19 @@ def envelope_indices(series: list, max_points: int = 2000) -> np.ndarray:
     if n <= max_points:
         return np.arange(n)
     buckets = max(1, max_points // (2 * len(arrays)))
-    edges = np.linspace(0, n, buckets + 1).astype(int)
-    keep = {0, n - 1}
+    edges = np.unique(np.linspace(0, n, buckets + 1).astype(int))  # empty buckets dropped
+    starts = edges[:-1]
+    bucket = np.repeat(np.arange(starts.size), np.diff(edges))  # bucket of each step
+    keep = [np.array([0, n - 1])]
     for a in arrays:
         filled = np.where(np.isfinite(a), a, np.nanmean(a) if np.isfinite(a).any() else 0.0)
-        for lo, hi in zip(edges[:-1], edges[1:]):
-            if hi > lo:
-                seg = filled[lo:hi]
-                keep.add(lo + int(np.argmin(seg)))
-                keep.add(lo + int(np.argmax(seg)))
-    return np.array(sorted(keep), dtype=int)
+        for reduce in (np.minimum, np.maximum):
+            extreme = reduce.reduceat(filled, starts)
+            hit = np.flatnonzero(filled == extreme[bucket])
+            # first step of each bucket at its extreme (as argmin/argmax)
+            _, first = np.unique(bucket[hit], return_index=True)
+            keep.append(hit[first])
+    return np.unique(np.concatenate(keep)).astype(int)
 
 
 def modal_view(df: pd.DataFrame) -> dict[str, np.ndarray | None]:

@@ -29,12 +29,12 @@ TEXT_COLOUR = "#000000"
 TICK_LEN = 3.5
 MARGIN = 0.05  # share of the data range added at each side of an automatic axis range (as matplotlib)
 
-# Colour maps as anchor colours at 0, 1/8, ..., 1 (sampled from matplotlib's tables), interpolated linearly.
+# Colour maps as anchor colours at 0, 1/16, ..., 1 (matplotlib's viridis and plasma, CC0), interpolated linearly.
 COLORMAPS = {
-    "viridis": ("#440154", "#46327e", "#365c8d", "#277f8e", "#1fa187", "#4ac16d", "#a0da39", "#d0e11c",
-                "#fde725"),
-    "plasma": ("#0d0887", "#5302a3", "#8b0aa5", "#b83289", "#db5c68", "#f48849", "#febd2a", "#f4e61e",
-               "#f0f921"),
+    "viridis": ("#440154", "#48186a", "#472d7b", "#424086", "#3b528b", "#33638d", "#2c728e", "#26828e", "#21918c",
+                "#1fa088", "#28ae80", "#3fbc73", "#5ec962", "#84d44b", "#addc30", "#d8e219", "#fde725"),
+    "plasma": ("#0d0887", "#310597", "#4c02a1", "#6600a7", "#7e03a8", "#9511a1", "#aa2395", "#bc3587", "#cc4778",
+               "#da5a6a", "#e66c5c", "#f0804e", "#f89540", "#fdac33", "#fdc527", "#f8df25", "#f0f921"),
 }
 
 
