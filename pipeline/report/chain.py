@@ -100,14 +100,21 @@ def walk_provenance(paths: Iterable[str | Path]) -> tuple[list[dict], list[dict]
             return
         raw[key] = entry
 
+    # a file cited by several artifacts is hashed and its provenance read once per walk
+    read: dict[str, tuple[str, dict | None]] = {}
+
+    def hash_and_provenance(path: str) -> tuple[str, dict | None]:
+        if path not in read:
+            read[path] = (sha256_file(path), file_provenance(path))
+        return read[path]
+
     def visit(path: str, recorded: dict | None, cited_by: str | None) -> None:
         key = norm_path(path) if recorded is None else str(recorded["path"])
         exists = Path(path).is_file()
         if recorded is None and not exists:
             problems.append(Violation(file=key, rule="input file exists"))
             return
-        current_sha = sha256_file(path) if exists else None
-        prov = file_provenance(path) if exists else None
+        current_sha, prov = hash_and_provenance(str(path)) if exists else (None, None)
         if recorded is not None and exists and current_sha != recorded["sha256"]:
             problems.append(Violation(
                 file=key, rule="file unchanged since the artifact citing it was made (provenance chain intact)",
