@@ -61,7 +61,7 @@ SINGLE_THREADED = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM
                    "JE_ARROW_MALLOC_CONF": "background_thread:false"}
 #: Modules the server imports before it serves (the subcommands' modules are added from :mod:`pipeline.cli`).
 PRELOAD = ("numpy", "pandas", "pyarrow", "pyarrow.parquet", "pandera.pandas", "scipy.spatial", "jinja2",
-           "matplotlib", "matplotlib.figure", "matplotlib.backends.backend_svg")
+           "matplotlib", "matplotlib.figure", "matplotlib.backends.backend_svg", "contourpy")
 
 _HEADER = struct.Struct("!I")
 
@@ -242,6 +242,12 @@ def _preload() -> None:
     env = environment()
     for template in env.list_templates(extensions=["j2"]):
         env.get_template(template)
+    # pandera registers its pandas backends (and imports hypothesis) at the first validation: every ingest
+    # job and every declaration would otherwise pay about 0.35 s of CPU for it
+    import pandas as pd
+    import pandera.pandas as pa
+
+    pa.DataFrameSchema({"x": pa.Column(float, pa.Check.ge(0.0))}).validate(pd.DataFrame({"x": [1.0]}), lazy=True)
     # fonts and text layout caches: the first figure of a report would otherwise pay for them
     from matplotlib.figure import Figure
 
