@@ -1,11 +1,18 @@
-"""Plots of the audit and comparison reports as deterministic, inline-able SVG (matplotlib).
+"""Plots of the audit and comparison reports as deterministic, inline-able SVG.
 
-Every function takes plain arrays/frames and returns SVG text.  Figures are made with
-:class:`matplotlib.figure.Figure` directly (no pyplot, no global backend switch) inside an
-``rc_context`` that fixes ``svg.hashsalt`` (stable element ids), ``svg.fonttype = 'none'`` (text stays
-text: small, searchable, printable) and writes no date metadata, so the same data give the same bytes.
-:func:`figure_svg` prefixes every SVG id with the figure id, so many SVGs can live in one HTML page
-without id clashes.
+Every function takes plain arrays/frames and returns SVG text; the same data give the same bytes, and
+every SVG id is prefixed with the figure id, so many SVGs can live in one HTML page without id clashes.
+
+The audit report's figures (traces, operating points, fuel map, energy and CO2 bars, component maps) are
+written by :mod:`pipeline.report.svgchart`: fixed margins, round ticks computed once per axis, one SVG
+element per line or marker set, 1–20 ms of CPU per figure (about 6 ms on average).  The fuel map's contour lines and bands are
+computed once per report (:class:`FuelMapContours`, contourpy) and drawn by the fuel-map and every
+operating-point figure.
+
+The comparison and fleet figures (one job each) are made with :class:`matplotlib.figure.Figure` directly
+(no pyplot, no global backend switch) inside an ``rc_context`` that fixes ``svg.hashsalt`` (stable element
+ids), ``svg.fonttype = 'none'`` (text stays text: small, searchable, printable) and writes no date
+metadata; :func:`figure_svg` prefixes their ids.
 """
 from __future__ import annotations
 
