@@ -108,7 +108,18 @@ def _num(x: float) -> str:
 
 
 def _attrs(**kw) -> str:
-    return "".join(f' {k.rstrip("_").replace("_", "-")}="{escape(str(v))}"' for k, v in kw.items() if v is not None)
+    """SVG attributes of the keyword arguments not ``None`` (``stroke_width`` -> ``stroke-width``)."""
+    return "".join(f' {k.rstrip("_").replace("_", "-")}="{_num(v) if isinstance(v, float) else escape(str(v))}"'
+                   for k, v in kw.items() if v is not None)
+
+
+STROKE = ("stroke", "stroke_width", "stroke_dasharray", "stroke_opacity")
+FILL = ("fill", "fill_opacity", "stroke", "stroke_width")
+
+
+def _style(style: dict, keys: tuple[str, ...]) -> str:
+    """SVG attributes of the entries ``keys`` of a layer's style."""
+    return _attrs(**{k: style.get(k) for k in keys})
 
 
 def _text(x: float, y: float, s: str, size: float, anchor: str = "start", baseline: str = "auto",
@@ -254,7 +265,8 @@ class Panel:
         self.layers.append(_Layer("note", None, None, {"s": text}))
         self.xticks = self.yticks = ([], [])
 
-    def legend(self, loc: str = "upper right", ncols: int = 1, outside: bool = False, size: float | None = None) -> None:
+    def legend(self, loc: str = "upper right", ncols: int = 1, outside: bool = False,
+               size: float | None = None) -> None:
         """Legend of the labelled layers inside the panel at ``loc``, or with ``outside`` above it (aligned
         left or right by ``loc``)."""
         self.legend_spec = {"loc": loc, "ncols": ncols, "outside": outside, "size": size}
@@ -376,7 +388,7 @@ class Chart:
             if layer.kind == "line":
                 d = _path_d(X(layer.x), Y(layer.y))
                 if d:
-                    out.append(f'<path d="{d}" fill="none"{_attrs(stroke=s["stroke"], stroke_width=_num(s["stroke_width"]), stroke_dasharray=s["stroke_dasharray"], stroke_opacity=s["stroke_opacity"])}/>')
+                    out.append(f'<path d="{d}" fill="none"{_style(s, STROKE)}/>')
             elif layer.kind == "scatter":
                 xs, ys = X(layer.x), Y(layer.y)
                 r = s["r"]
@@ -386,12 +398,12 @@ class Chart:
                                 f"a{_num(r)} {_num(r)} 0 1 0 {_num(-2 * r)} 0"
                                 for a, b in zip(xs[ok].tolist(), ys[ok].tolist()))
                     if d:
-                        out.append(f'<path d="{d}"{_attrs(fill=s["fill"], fill_opacity=s["fill_opacity"], stroke=s["stroke"], stroke_width=s["stroke_width"])}/>')
+                        out.append(f'<path d="{d}"{_style(s, FILL)}/>')
                 else:
                     for a, b, c in zip(xs.tolist(), ys.tolist(), s["fill"]):
                         if math.isfinite(a) and math.isfinite(b):
                             out.append(f'<circle cx="{_num(a)}" cy="{_num(b)}" r="{_num(r)}" fill="{c}"'
-                                       f'{_attrs(fill_opacity=s["fill_opacity"], stroke=s["stroke"], stroke_width=s["stroke_width"])}/>')
+                                       f'{_style(s, FILL[1:])}/>')
             elif layer.kind == "bars":
                 t = s["thickness"]
                 d = []
@@ -410,15 +422,15 @@ class Chart:
             elif layer.kind == "polygons":
                 d = "".join(_path_d(X(x), Y(y)) + "Z" for x, y in s["paths"] if len(x) >= 3)
                 if d:
-                    out.append(f'<path d="{d}" fill-rule="evenodd"{_attrs(fill=s["fill"], fill_opacity=s["fill_opacity"])}/>')
+                    out.append(f'<path d="{d}" fill-rule="evenodd"{_style(s, FILL[:2])}/>')
             elif layer.kind == "hline":
                 yy = float(Y(layer.y[0]))
                 out.append(f'<path d="M{_num(p.left)} {_num(yy)}H{_num(p.left + p.width)}" fill="none"'
-                           f'{_attrs(stroke=s["stroke"], stroke_width=_num(s["stroke_width"]), stroke_dasharray=s["stroke_dasharray"])}/>')
+                           f'{_style(s, STROKE)}/>')
             elif layer.kind == "vline":
                 xx = float(X(layer.x[0]))
                 out.append(f'<path d="M{_num(xx)} {_num(p.top)}V{_num(p.top + p.height)}" fill="none"'
-                           f'{_attrs(stroke=s["stroke"], stroke_width=_num(s["stroke_width"]))}/>')
+                           f'{_style(s, STROKE)}/>')
         out.append("</g>")
         # text layers are not clipped (labels at line ends may reach into the margin)
         for layer in p.layers:
@@ -491,10 +503,10 @@ class Chart:
                 st = h.style
                 if h.kind == "line":
                     out.append(f'<path d="M{_num(xx)} {_num(yy)}h{_num(2 * size)}" fill="none"'
-                               f'{_attrs(stroke=st["stroke"], stroke_width=_num(st["stroke_width"]), stroke_dasharray=st.get("stroke_dasharray"))}/>')
+                               f'{_style(st, STROKE)}/>')
                 elif h.kind == "marker":
                     out.append(f'<circle cx="{_num(xx + size)}" cy="{_num(yy)}" r="{_num(max(st["r"], 2.0))}"'
-                               f'{_attrs(fill=st["fill"], stroke=st.get("stroke"), stroke_width=st.get("stroke_width"))}/>')
+                               f'{_style(st, FILL)}/>')
                 else:
                     out.append(f'<rect x="{_num(xx)}" y="{_num(yy - 0.35 * size)}" width="{_num(2 * size)}" '
                                f'height="{_num(0.7 * size)}" fill="{st["fill"]}"/>')
