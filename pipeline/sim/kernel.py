@@ -22,27 +22,17 @@ import math
 
 from .components import components_advance, components_power
 from .jit import jit
-from .lookup import bracket_row
+from .lookup import bracket_at
 
 # --- groups of arrays handed to the loop (tuples; numba passes them as one argument) ---------------------
-# pt, the powertrain: scalar parameters, CdA over speed, full load, auxiliaries over engine speed, gears
-# (ratio, input-torque limit), loss maps (speed axes, torque axes, losses, sizes per gear; 0 = axle), retarder
-PT_PAR = 0
-PT_CDA = 1
-PT_FL = 2
-PT_AUX = 3
-PT_GEARS = 4
-PT_LM_W = 5
-PT_LM_T = 6
-PT_LM_L = 7
-PT_LM_N = 8
-PT_RET = 9
+# pt, the powertrain: its flat table (scalar parameters and every powertrain table in one array, see below)
+PT_TAB = 0
 # ... and the components (pipeline.sim.components): parameter rows, flat tables, state rows (updated in place)
-PT_CPAR = 10
-PT_CTAB = 11
-PT_CST = 12
+PT_CPAR = 1
+PT_CTAB = 2
+PT_CST = 3
 # ... and the waste heat recovery unit's tables (pipeline.sim.whr_step, a tuple of arrays; null tables without one)
-PT_WHR = 13
+PT_WHR = 4
 # sh, the shift polygons: downshift lines (gear, point, torque/speed), their point counts, upshift lines, counts
 SH_PD = 0
 SH_PDN = 1
@@ -105,6 +95,29 @@ P_LAC_DEC = 42      # fixed-deceleration model: target retardation, m/s2 (< 0)
 P_PIDLE = 43        # stationary full-load power at idle speed, W (set by the loop at its start)
 P_START_MODEL = 44  # launch gear: 0 start-gear rule at every launch (current VECTO), 1 VECTO 3.0.1 (launch_gear)
 N_PAR = 45
+
+# --- the powertrain's flat table (``pt[PT_TAB]``, built by ``pipeline.sim.mission.pack_powertrain``) -------
+# A compiled call receives every array of its arguments as a dozen machine words and updates each array's
+# reference count on entry and return; one flat array instead of one array per table makes the calls of the
+# hot functions cheap.  Layout: the N_PAR scalar parameters (``P_*``, so the table is also the parameter
+# vector), a header of offsets and sizes (``T_*``, stored as floats), then the tables, each row-major as in its
+# 2-D/3-D array.  A 2-D table's header entry is (offset, rows, columns): CdA over speed (speed, CdA), the full
+# load (speed, full-load torque, motoring torque, PT1 time constant), the auxiliaries over engine speed
+# (speed, power), the gears (ratio, input-torque limit; gear g in row g - 1), the retarder loss (speed, torque).
+T_CDA = N_PAR
+T_FL = N_PAR + 3
+T_AUX = N_PAR + 6
+T_GEARS = N_PAR + 9
+T_RET = N_PAR + 12
+# the loss maps (index 0 the axle, g the gear g): offsets of the speed axes [n_maps, S], torque axes
+# [n_maps, T], losses [n_maps, S, T] and point counts [n_maps, 2] (speeds, torques used), then S and T
+T_LM_W = N_PAR + 15
+T_LM_T = N_PAR + 16
+T_LM_L = N_PAR + 17
+T_LM_N = N_PAR + 18
+T_LM_S = N_PAR + 19
+T_LM_TN = N_PAR + 20
+N_TAB_HEADER = 21
 
 # --- output columns -------------------------------------------------------------------------------------
 C_T = 0
@@ -200,92 +213,150 @@ def interp_tab(x, tab, xc, yc):
 
 
 @jit
-def full_load_at(w, fl):
-    """Stationary full-load torque, motoring torque and PT1 time constant at engine speed ``w`` (one search)."""
-    n = fl.shape[0]
-    if w <= fl[0, 0]:
-        return fl[0, 1], fl[0, 2], fl[0, 3]
-    if w >= fl[n - 1, 0]:
-        return fl[n - 1, 1], fl[n - 1, 2], fl[n - 1, 3]
+def tab_interp(x, tab, h, xc, yc):
+    """:func:`interp_tab` on the 2-D table of header entry ``h`` of the powertrain's flat table ``tab``
+    (``T_CDA``, ``T_FL``, ...): linear in column ``yc`` over column ``xc``, clamped at the ends."""
+    o = int(tab[h])
+    n = int(tab[h + 1])
+    nc = int(tab[h + 2])
+    if x <= tab[o + xc]:
+        return tab[o + yc]
+    last = o + (n - 1) * nc
+    if x >= tab[last + xc]:
+        return tab[last + yc]
     lo = 0
     hi = n - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if fl[mid, 0] <= w:
+        if tab[o + mid * nc + xc] <= x:
             lo = mid
         else:
             hi = mid
-    f = (w - fl[lo, 0]) / (fl[hi, 0] - fl[lo, 0])
-    return (fl[lo, 1] + (fl[hi, 1] - fl[lo, 1]) * f, fl[lo, 2] + (fl[hi, 2] - fl[lo, 2]) * f,
-            fl[lo, 3] + (fl[hi, 3] - fl[lo, 3]) * f)
+    x0 = tab[o + lo * nc + xc]
+    x1 = tab[o + hi * nc + xc]
+    if x1 <= x0:
+        return tab[o + hi * nc + yc]
+    return tab[o + lo * nc + yc] + (tab[o + hi * nc + yc] - tab[o + lo * nc + yc]) * (x - x0) / (x1 - x0)
 
 
 @jit
-def loss_torque(g, w, t, lm_w, lm_t, lm_l, lm_n):
-    """Torque loss of gear ``g`` (0 = axle) at input speed ``w`` [rad/s] and input torque ``t`` [N m].
+def gear_ratio(tab, g):
+    """Ratio of gear ``g`` (1-based) from the powertrain's flat table."""
+    return tab[int(tab[T_GEARS]) + (g - 1) * int(tab[T_GEARS + 2])]
+
+
+@jit
+def gear_torque_limit(tab, g):
+    """Input-torque limit of gear ``g`` (1-based) from the powertrain's flat table. [N m]"""
+    return tab[int(tab[T_GEARS]) + (g - 1) * int(tab[T_GEARS + 2]) + 1]
+
+
+@jit
+def full_load_at(w, tab):
+    """Stationary full-load torque, motoring torque and PT1 time constant at engine speed ``w`` (one search in
+    the full-load table of the powertrain's flat table ``tab``)."""
+    o = int(tab[T_FL])
+    n = int(tab[T_FL + 1])
+    nc = int(tab[T_FL + 2])
+    if w <= tab[o]:
+        return tab[o + 1], tab[o + 2], tab[o + 3]
+    last = o + (n - 1) * nc
+    if w >= tab[last]:
+        return tab[last + 1], tab[last + 2], tab[last + 3]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if tab[o + mid * nc] <= w:
+            lo = mid
+        else:
+            hi = mid
+    a = o + lo * nc
+    b = o + hi * nc
+    f = (w - tab[a]) / (tab[b] - tab[a])
+    return (tab[a + 1] + (tab[b + 1] - tab[a + 1]) * f, tab[a + 2] + (tab[b + 2] - tab[a + 2]) * f,
+            tab[a + 3] + (tab[b + 3] - tab[a + 3]) * f)
+
+
+@jit
+def loss_torque(g, w, t, tab):
+    """Torque loss of gear ``g`` (0 = axle) at input speed ``w`` [rad/s] and input torque ``t`` [N m] (loss maps
+    of the powertrain's flat table ``tab``).
 
     Bilinear on the regular grid, clamped at the grid edges (the LossMap contract of the LAB stage).
     """
-    ns = int(lm_n[g, 0])
-    nt = int(lm_n[g, 1])
+    on = int(tab[T_LM_N]) + 2 * g
+    ns = int(tab[on])
+    nt = int(tab[on + 1])
     if ns == 0 or nt == 0:
         return 0.0
+    s_max = int(tab[T_LM_S])
+    t_max = int(tab[T_LM_TN])
+    ol = int(tab[T_LM_L]) + g * s_max * t_max
     if ns == 1 and nt == 1:
-        return lm_l[g, 0, 0]
-    i, fx = bracket_row(lm_w, g, ns, w)
-    j, fy = bracket_row(lm_t, g, nt, t)
+        return tab[ol]
+    i, fx = bracket_at(tab, int(tab[T_LM_W]) + g * s_max, ns, w)
+    j, fy = bracket_at(tab, int(tab[T_LM_T]) + g * t_max, nt, t)
     if ns == 1:
-        return lm_l[g, 0, j] * (1.0 - fy) + lm_l[g, 0, j + 1] * fy
+        return tab[ol + j] * (1.0 - fy) + tab[ol + j + 1] * fy
     if nt == 1:
-        return lm_l[g, i, 0] * (1.0 - fx) + lm_l[g, i + 1, 0] * fx
-    l00 = lm_l[g, i, j]
-    l10 = lm_l[g, i + 1, j]
-    l01 = lm_l[g, i, j + 1]
-    l11 = lm_l[g, i + 1, j + 1]
+        return tab[ol + i * t_max] * (1.0 - fx) + tab[ol + (i + 1) * t_max] * fx
+    l00 = tab[ol + i * t_max + j]
+    l10 = tab[ol + (i + 1) * t_max + j]
+    l01 = tab[ol + i * t_max + j + 1]
+    l11 = tab[ol + (i + 1) * t_max + j + 1]
     return (l00 * (1.0 - fx) * (1.0 - fy) + l10 * fx * (1.0 - fy) + l01 * (1.0 - fx) * fy + l11 * fx * fy)
 
 
 @jit
-def input_torque(g, w, t_out_reduced, lm_w, lm_t, lm_l, lm_n):
-    """Input torque ``T_in = T_out/i + T_loss(w, T_in)`` (VTLM.md convention, drive and drag alike).
+def input_torque(g, w, t_out_reduced, tab):
+    """Input torque ``T_in = T_out/i + T_loss(w, T_in)`` (VTLM.md convention, drive and drag alike; loss maps of
+    the powertrain's flat table ``tab``).
 
     At fixed speed the bilinear loss is linear in torque within a grid cell (constant beyond the grid edges),
     so the equation is solved exactly cell by cell: ``T_in = (x + L_j - s T_j) / (1 - s)``; the cell is
     re-selected until the solution lies in it (one or two passes in practice).
     """
-    ns = int(lm_n[g, 0])
-    nt = int(lm_n[g, 1])
+    on = int(tab[T_LM_N]) + 2 * g
+    ns = int(tab[on])
+    nt = int(tab[on + 1])
     if ns == 0 or nt == 0:
         return t_out_reduced
-    i, fx = bracket_row(lm_w, g, ns, w)
+    s_max = int(tab[T_LM_S])
+    t_max = int(tab[T_LM_TN])
+    ol = int(tab[T_LM_L]) + g * s_max * t_max
+    ot = int(tab[T_LM_T]) + g * t_max
+    i, fx = bracket_at(tab, int(tab[T_LM_W]) + g * s_max, ns, w)
     i1 = i + 1 if ns > 1 else i
+    r0 = ol + i * t_max       # loss row of speed node i
+    r1 = ol + i1 * t_max      # ... and of node i1
     x = t_out_reduced
     if nt == 1:
-        return x + lm_l[g, i, 0] * (1.0 - fx) + lm_l[g, i1, 0] * fx
+        return x + tab[r0] * (1.0 - fx) + tab[r1] * fx
     t = x
     for _ in range(6):
-        if t <= lm_t[g, 0]:
-            loss = lm_l[g, i, 0] * (1.0 - fx) + lm_l[g, i1, 0] * fx
+        if t <= tab[ot]:
+            loss = tab[r0] * (1.0 - fx) + tab[r1] * fx
             t_new = x + loss
-            if t_new <= lm_t[g, 0]:
+            if t_new <= tab[ot]:
                 return t_new
-        elif t >= lm_t[g, nt - 1]:
-            loss = lm_l[g, i, nt - 1] * (1.0 - fx) + lm_l[g, i1, nt - 1] * fx
+        elif t >= tab[ot + nt - 1]:
+            loss = tab[r0 + nt - 1] * (1.0 - fx) + tab[r1 + nt - 1] * fx
             t_new = x + loss
-            if t_new >= lm_t[g, nt - 1]:
+            if t_new >= tab[ot + nt - 1]:
                 return t_new
         else:
-            j, fy = bracket_row(lm_t, g, nt, t)
-            l0 = lm_l[g, i, j] * (1.0 - fx) + lm_l[g, i1, j] * fx
-            l1 = lm_l[g, i, j + 1] * (1.0 - fx) + lm_l[g, i1, j + 1] * fx
-            slope = (l1 - l0) / (lm_t[g, j + 1] - lm_t[g, j])
-            t_new = (x + l0 - slope * lm_t[g, j]) / (1.0 - slope)
-            if lm_t[g, j] - 1e-12 <= t_new <= lm_t[g, j + 1] + 1e-12:
+            j, fy = bracket_at(tab, ot, nt, t)
+            l0 = tab[r0 + j] * (1.0 - fx) + tab[r1 + j] * fx
+            l1 = tab[r0 + j + 1] * (1.0 - fx) + tab[r1 + j + 1] * fx
+            slope = (l1 - l0) / (tab[ot + j + 1] - tab[ot + j])
+            t_new = (x + l0 - slope * tab[ot + j]) / (1.0 - slope)
+            if tab[ot + j] - 1e-12 <= t_new <= tab[ot + j + 1] + 1e-12:
                 return t_new
         t = t_new
     # fall back to the plain fixed point (cell hopping at a kink)
     for _ in range(3):
-        t = x + loss_torque(g, w, t, lm_w, lm_t, lm_l, lm_n)
+        t = x + loss_torque(g, w, t, tab)
     return t
 
 
@@ -353,19 +424,19 @@ def pt1_step_full_load_power(p_st, p_prev, pt1, dt, p_idle):
 @jit
 def idle_full_load_power(par):
     """Stationary full-load power at idle speed, the floor of the transient full load (evaluated once per run
-    by :func:`run_kernel` into ``par[P_PIDLE]``; ``par`` the ``PT_PAR`` member of the powertrain group). [W]"""
+    by :func:`run_kernel` into ``par[P_PIDLE]``; ``par`` the powertrain's flat table). [W]"""
     return par[P_PIDLE]
 
 
 @jit
-def road_forces(a, v1, dt, sinb, cosb, par, cda):
-    """Step-average air, roll, grade and inertia forces [N] and the end speed [m/s] (``par``, ``cda``: the
-    ``PT_PAR`` and ``PT_CDA`` members of the powertrain group)."""
+def road_forces(a, v1, dt, sinb, cosb, par):
+    """Step-average air, roll, grade and inertia forces [N] and the end speed [m/s] (``par``: the powertrain's
+    flat table, parameters and CdA over speed)."""
     v2 = v1 + a * dt
     if v2 < 0.0:
         v2 = 0.0
     vavg = 0.5 * (v1 + v2)
-    c = interp_tab(vavg, cda, 0, 1)
+    c = tab_interp(vavg, par, T_CDA, 0, 1)
     f_air = 0.5 * par[P_RHO] * c * 0.5 * (v1 * v1 + v2 * v2)
     f_roll = par[P_RRC] * par[P_MASS] * par[P_G] * cosb
     f_grad = par[P_MASS] * par[P_G] * sinb
@@ -378,44 +449,36 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     """Powertrain backwards from the wheels to the engine for acceleration ``a`` in gear ``g`` (clutch engaged
     or slipping at idle).  Returns the operating point and all step-average loss powers.
     """
-    par = pt[PT_PAR]
-    fl = pt[PT_FL]
-    aux = pt[PT_AUX]
-    gears = pt[PT_GEARS]
-    lm_w = pt[PT_LM_W]
-    lm_t = pt[PT_LM_T]
-    lm_l = pt[PT_LM_L]
-    lm_n = pt[PT_LM_N]
-    ret = pt[PT_RET]
-    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, par, pt[PT_CDA])
+    par = pt[PT_TAB]
+    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, par)
     r = par[P_RDYN]
     ia = par[P_AXLE]
-    ig = gears[g - 1, 0]
+    ig = gear_ratio(par, g)
     vavg = 0.5 * (v1 + v2)
     f_dt = f_air + f_roll + f_grad + f_inert + f_brake
     w_wheel = vavg / r
     t_wheel = f_dt * r
     w_ax = w_wheel * ia
-    t_ax_in = input_torque(0, w_ax, t_wheel / ia, lm_w, lm_t, lm_l, lm_n)
+    t_ax_in = input_torque(0, w_ax, t_wheel / ia, par)
     p_ax = (t_ax_in - t_wheel / ia) * w_ax
     p_ret = 0.0
     t_gout = t_ax_in
     if par[P_RET_TYPE] == 2.0:
         w_r = w_ax * par[P_RET_RATIO]
-        tl = interp_tab(w_r, ret, 0, 1)
+        tl = tab_interp(w_r, par, T_RET, 0, 1)
         t_gout += tl * par[P_RET_RATIO]
         p_ret = tl * w_r
     w_g1 = v1 / r * ia * ig
     w_g2 = v2 / r * ia * ig
     w_g = 0.5 * (w_g1 + w_g2)
-    t_gin = input_torque(g, w_g, t_gout / ig, lm_w, lm_t, lm_l, lm_n)
+    t_gin = input_torque(g, w_g, t_gout / ig, par)
     p_gbx = (t_gin - t_gout / ig) * w_g
     t_ing = par[P_I_GBX] * (w_g2 - w_g1) / dt
     p_ing = t_ing * w_g
     t_gin += t_ing
     if par[P_RET_TYPE] == 1.0:
         w_r = w_g * par[P_RET_RATIO]
-        tl = interp_tab(w_r, ret, 0, 1)
+        tl = tab_interp(w_r, par, T_RET, 0, 1)
         t_gin += tl * par[P_RET_RATIO]
         p_ret = tl * w_r
     idle = par[P_IDLE]
@@ -423,7 +486,7 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     w_e2 = w_g2 if w_g2 > idle else idle
     w_e = 0.5 * (w_e1 + w_e2)
     p_clutch = t_gin * (w_e - w_g)
-    p_aux = interp_tab(w_e, aux, 0, 1)
+    p_aux = tab_interp(w_e, par, T_AUX, 0, 1)
     p_comp = 0.0
     p_aux_all = p_aux
     if pt[PT_CPAR].shape[0] > 0:
@@ -432,7 +495,7 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
         p_aux_all = p_aux + p_comp
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
     t_fc = t_gin + p_aux_all / w_e + t_ine
-    t_st, t_drag, pt1 = full_load_at(w_e, fl)
+    t_st, t_drag, pt1 = full_load_at(w_e, par)
     p_lim, p_dyn = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(par))
     t_full = p_lim / w_e
     return (v2, t_fc, t_full, t_drag, t_gin, w_e1, w_e2, f_air, f_roll, f_grad, f_inert, p_ax, p_gbx, p_ret,
@@ -468,7 +531,7 @@ def solve_acceleration(mode, lo, hi, step, p_prev, pt):
     Returns ``(a, res)``: the acceleration and its operating point (evaluated at most once each).
     """
     v1, dt, g, sinb, cosb = step
-    t_max = pt[PT_GEARS][g - 1, 1]
+    t_max = gear_torque_limit(pt[PT_TAB], g)
     a_lo, r_lo = lo
     a_hi, r_hi = hi
     if math.isnan(r_lo[0]):
@@ -526,7 +589,7 @@ def solve_brake_force(a, step, res0, p_prev, pt):
     the operating point with it.  ``step = (v1, dt, g, sinb, cosb)``; ``res0`` the operating point of
     :func:`eval_engaged` at ``a`` without brake force (the caller's)."""
     v1, dt, g, sinb, cosb = step
-    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, pt[PT_PAR], pt[PT_CDA])
+    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, pt[PT_TAB])
     f_tot = f_air + f_roll + f_grad + f_inert
     b_lo = 0.0
     b_hi = -f_tot if f_tot < 0.0 else 0.0
@@ -767,15 +830,13 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
     Returns end speed, forces, brake force, engine torque for the map, drag/full torque, clutch
     (synchroniser) loss, aux and engine-inertia powers, components' crank power.
     """
-    par = pt[PT_PAR]
-    fl = pt[PT_FL]
-    aux = pt[PT_AUX]
-    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, par, pt[PT_CDA])
+    par = pt[PT_TAB]
+    v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, par)
     f_brake = -(f_air + f_roll + f_grad + f_inert)
     if f_brake < 1e-9 * par[P_MASS]:
         f_brake = 0.0  # free rolling (round-off of the quadratic root)
     w_e = 0.5 * (w_e1 + w_e2)
-    p_aux = interp_tab(w_e, aux, 0, 1)
+    p_aux = tab_interp(w_e, par, T_AUX, 0, 1)
     p_comp = 0.0
     p_aux_all = p_aux
     if pt[PT_CPAR].shape[0] > 0:
@@ -784,9 +845,9 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
         p_aux_all = p_aux + p_comp
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
     t_fc = p_aux_all / w_e + t_ine
-    t_drag = interp_tab(w_e, fl, 0, 2)
-    t_st = interp_tab(w_e, fl, 0, 1)
-    pt1 = interp_tab(w_e, fl, 0, 3)
+    t_drag = tab_interp(w_e, par, T_FL, 0, 2)
+    t_st = tab_interp(w_e, par, T_FL, 0, 1)
+    pt1 = tab_interp(w_e, par, T_FL, 0, 3)
     t_full = pt1_step_full_load_power(t_st * w_e, p_prev, pt1, dt, idle_full_load_power(par))[0] / w_e
     p_clutch = 0.0
     if t_fc < t_drag:
@@ -799,8 +860,7 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
 def free_roll_acceleration(v1, dt, sinb, cosb, pt):
     """Acceleration with the drivetrain open and no brake: root of
     ``m_eff a + F_roll + F_grad + 1/2 rho CdA (v1^2 + (v1 + a dt)^2)/2 = 0`` (CdA at the step's mean speed)."""
-    par = pt[PT_PAR]
-    cda = pt[PT_CDA]
+    par = pt[PT_TAB]
     f0 = par[P_RRC] * par[P_MASS] * par[P_G] * cosb + par[P_MASS] * par[P_G] * sinb
     m = par[P_MEFF]
     a = -f0 / m
@@ -808,7 +868,7 @@ def free_roll_acceleration(v1, dt, sinb, cosb, pt):
         v2 = v1 + a * dt
         if v2 < 0.0:
             v2 = 0.0
-        c = 0.5 * par[P_RHO] * interp_tab(0.5 * (v1 + v2), cda, 0, 1)
+        c = 0.5 * par[P_RHO] * tab_interp(0.5 * (v1 + v2), par, T_CDA, 0, 1)
         qa = 0.5 * c * dt * dt
         qb = m + c * v1 * dt
         qc = f0 + c * v1 * v1
@@ -841,12 +901,11 @@ def start_gear(sinb, cosb, pt, sh):
     downshift line plays no part (a start gear left of it at the start speed, e.g. gear 2 of the VECTO 3.0.1
     12 t truck at 676 rpm, is what VECTO 3.0.1 launches in).
     """
-    par = pt[PT_PAR]
-    gears = pt[PT_GEARS]
+    par = pt[PT_TAB]
     ng = int(par[P_NGEAR])
     vs = par[P_START_SPEED]
     for g in range(ng, 0, -1):
-        w = vs / par[P_RDYN] * par[P_AXLE] * gears[g - 1, 0]
+        w = vs / par[P_RDYN] * par[P_AXLE] * gear_ratio(par, g)
         if w < par[P_IDLE]:
             continue
         t_fc, t_full, w_e = static_fcmap_torque(par[P_START_ACC], vs, g, sinb, cosb, pt)
@@ -887,8 +946,7 @@ def holds_after_interruption(gc, v1, dt, sinb, cosb, pt, sh):
     line of ``gc`` (no immediate downshift back) and within its stationary full load; otherwise the shift
     ends in a downshift during which the vehicle loses more speed, and on a steep grade in a stall.
     """
-    par = pt[PT_PAR]
-    gears = pt[PT_GEARS]
+    par = pt[PT_TAB]
     pd = sh[SH_PD]
     pdn = sh[SH_PDN]
     ti = par[P_TI]
@@ -897,7 +955,7 @@ def holds_after_interruption(gc, v1, dt, sinb, cosb, pt, sh):
     v_post = v1 + free_roll_acceleration(v1, dt, sinb, cosb, pt) * ti
     if v_post <= 0.0:
         return False
-    w_post = v_post / par[P_RDYN] * par[P_AXLE] * gears[gc - 1, 0]
+    w_post = v_post / par[P_RDYN] * par[P_AXLE] * gear_ratio(par, gc)
     if w_post < par[P_IDLE]:
         return False
     t_fc, t_full, w_e = static_fcmap_torque(0.0, v_post, gc, sinb, cosb, pt)
@@ -908,15 +966,14 @@ def holds_after_interruption(gc, v1, dt, sinb, cosb, pt, sh):
 def gear_for_speed(v, sinb, cosb, pt, sh):
     """Gear to engage while rolling (after eco-roll or a disengaged phase): the highest gear whose operating
     point at constant speed lies inside its shift polygon."""
-    par = pt[PT_PAR]
-    gears = pt[PT_GEARS]
+    par = pt[PT_TAB]
     pd = sh[SH_PD]
     pdn = sh[SH_PDN]
     pu = sh[SH_PU]
     pun = sh[SH_PUN]
     ng = int(par[P_NGEAR])
     for g in range(ng, 0, -1):
-        w = v / par[P_RDYN] * par[P_AXLE] * gears[g - 1, 0]
+        w = v / par[P_RDYN] * par[P_AXLE] * gear_ratio(par, g)
         if w < par[P_IDLE] or w > par[P_WUP_MAX]:
             continue
         t_fc, t_full, w_e = static_fcmap_torque(0.0, v, g, sinb, cosb, pt)
@@ -937,14 +994,13 @@ def choose_upshift(g, forced, early, mot, p_prev, w_g2, pt, sh):
     cosb)``: the step's acceleration, the driver's desired one, start speed, length and road angle.
     """
     a, a_des, v1, dt, sinb, cosb = mot
-    par = pt[PT_PAR]
-    gears = pt[PT_GEARS]
+    par = pt[PT_TAB]
     pd = sh[SH_PD]
     pdn = sh[SH_PDN]
     ng = int(par[P_NGEAR])
     top = ng if par[P_SKIP] > 0.5 else min(g + 1, ng)
     for gc in range(top, g, -1):
-        w_c = w_g2 * gears[gc - 1, 0] / gears[g - 1, 0]
+        w_c = w_g2 * gear_ratio(par, gc) / gear_ratio(par, g)
         if w_c < par[P_IDLE]:
             continue
         res = eval_engaged(a, v1, dt, gc, sinb, cosb, 0.0, BIG, pt)
@@ -990,23 +1046,22 @@ def choose_downshift(g, forced, a, v1, dt, sinb, cosb, w_g2, pt, sh):
     climb the vehicle loses several km/h during the interruption, and a gear chosen at the speed before it
     would fall below idle again after it, one forced downshift after the other - or else the highest gear with
     engine speed >= idle after the interruption."""
-    par = pt[PT_PAR]
-    gears = pt[PT_GEARS]
+    par = pt[PT_TAB]
     pd = sh[SH_PD]
     pdn = sh[SH_PDN]
     bottom = 1 if par[P_SKIP] > 0.5 else max(g - 1, 1)
     ratio_post = 1.0
     if forced and par[P_TI] > 0.0:
-        v_end = w_g2 * par[P_RDYN] / (par[P_AXLE] * gears[g - 1, 0])
+        v_end = w_g2 * par[P_RDYN] / (par[P_AXLE] * gear_ratio(par, g))
         v_post = v_end + free_roll_acceleration(v_end, dt, sinb, cosb, pt) * par[P_TI]
         ratio_post = v_post / v_end if v_end > 0.0 and v_post > 0.0 else 0.0
         for gc in range(g - 1, bottom - 1, -1):
-            if w_g2 * gears[gc - 1, 0] / gears[g - 1, 0] > par[P_WUP_MAX]:
+            if w_g2 * gear_ratio(par, gc) / gear_ratio(par, g) > par[P_WUP_MAX]:
                 break
             if holds_after_interruption(gc, v_end, dt, sinb, cosb, pt, sh):
                 return gc
     for gc in range(g - 1, bottom - 1, -1):
-        w_c = w_g2 * gears[gc - 1, 0] / gears[g - 1, 0]
+        w_c = w_g2 * gear_ratio(par, gc) / gear_ratio(par, g)
         if w_c > par[P_WUP_MAX]:
             break
         if forced:
@@ -1035,8 +1090,7 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
     Returns ``(a, res, f_brake, action, flag, a_des)``; ``flag = 1`` asks the loop to enter eco-roll.
     """
     s, v1, vt_seg, sinb, cosb = pos
-    par = pt[PT_PAR]
-    gears = pt[PT_GEARS]
+    par = pt[PT_TAB]
     drops = road[RD_DROPS]
     acc = road[RD_ACC]
     brk = road[RD_BRK]
@@ -1113,7 +1167,7 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
             if v1 + a * dt < 0.0:
                 a = -v1 / dt
             res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
-            if res[1] > res[2] or res[4] > gears[g - 1, 1]:
+            if res[1] > res[2] or res[4] > gear_torque_limit(par, g):
                 a, res = solve_acceleration(0, (-v1 / dt, NOT_EVALUATED), (a, res), (v1, dt, g, sinb, cosb), p_prev,
                                             pt)
                 action = A_FULL_LOAD
@@ -1130,10 +1184,10 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
         # target - underspeed (the exit condition), so that eco-roll does not chatter while accelerating
         if (par[P_OS_MODE] == 2.0 and (not braking_required) and v1 >= par[P_OS_MIN_V] and vt_seg > 0.0
                 and v1 >= vt_seg - par[P_OS_UNDER]):
-            _v2c, fa0, fr0, fg0, _fi0 = road_forces(0.0, v1, dt, sinb, cosb, par, pt[PT_CDA])
+            _v2c, fa0, fr0, fg0, _fi0 = road_forces(0.0, v1, dt, sinb, cosb, par)
             if fa0 + fr0 + fg0 < 0.0:
                 return a, res, 0.0, A_ECOROLL, 1, a_des
-        if res[1] > res[2] or res[4] > gears[g - 1, 1]:
+        if res[1] > res[2] or res[4] > gear_torque_limit(par, g):
             a, res = solve_acceleration(0, (-v1 / dt, NOT_EVALUATED), (a, res), (v1, dt, g, sinb, cosb), p_prev, pt)
             action = A_FULL_LOAD
         elif res[1] >= res[3]:
@@ -1183,7 +1237,7 @@ def shift_decision(g, t_end, mot, p_prev, res, timers, pt, sh):
     """
     a, a_des, v1, dt, sinb, cosb = mot
     t_last_shift, t_last_up, t_last_down = timers
-    par = pt[PT_PAR]
+    par = pt[PT_TAB]
     pd = sh[SH_PD]
     pdn = sh[SH_PDN]
     pu = sh[SH_PU]
@@ -1250,11 +1304,7 @@ def lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road):
     ``LAC.Dec``): coasting starts where decelerating at ``|a_lookahead|`` from ``v1`` would just reach the lower
     target, ``d_k <= (v1^2 - v_k^2) / (2 |a_lookahead|)``.
     """
-    par = pt[PT_PAR]
-    cda = pt[PT_CDA]
-    fl = pt[PT_FL]
-    aux = pt[PT_AUX]
-    gears = pt[PT_GEARS]
+    par = pt[PT_TAB]
     cyc = road[RD_CYC]
     drops = road[RD_DROPS]
     dfv = road[RD_DFV]
@@ -1266,11 +1316,11 @@ def lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road):
     a_la = -par[P_LAC_DEC] if par[P_LAC_DEC] < 0.0 else 1e-9
     preview = lac_preview(v1, par)
     h_now = cyc[seg, 4] + (s - cyc[seg, 0]) * sinb
-    ig = gears[gear - 1, 0]
+    ig = gear_ratio(par, gear)
     w_now = v1 / par[P_RDYN] * par[P_AXLE] * ig
     if w_now < idle:
         w_now = idle
-    t_eng = -interp_tab(w_now, fl, 0, 2) + interp_tab(w_now, aux, 0, 1) / w_now
+    t_eng = -tab_interp(w_now, par, T_FL, 0, 2) + tab_interp(w_now, par, T_AUX, 0, 1) / w_now
     if ti_rem > 0.0:
         t_eng = 0.0
     f_eng = t_eng * ig * par[P_AXLE] / par[P_RDYN]
@@ -1287,7 +1337,7 @@ def lac_start(s, v1, seg, sinb, cosb, gear, ti_rem, dptr, pt, road):
             f_dec = (0.5 * par[P_MEFF] * (v1 * v1 - vk * vk) + par[P_MASS] * par[P_G] * (h_now - h_k)) / dk
             vm = 0.5 * (v1 + vk)
             f_coast = (par[P_RRC] * par[P_MASS] * par[P_G] * cosb
-                       + 0.5 * par[P_RHO] * interp_tab(vm, cda, 0, 1) * vm * vm + f_eng)
+                       + 0.5 * par[P_RHO] * tab_interp(vm, par, T_CDA, 0, 1) * vm * vm + f_eng)
             df = (par[P_LAC_OFFSET] - par[P_LAC_SCALING] * interp_tab(vk * 3.6, dfv, 0, 1)
                   * interp_tab((v1 - vk) * 3.6, dfd, 0, 1))
             if df * f_coast < f_dec:
@@ -1349,9 +1399,7 @@ def run_kernel(pt, sh, road, out):
     -------
     n_rows, status, status_distance_m
     """
-    par = pt[PT_PAR]
-    aux = pt[PT_AUX]
-    gears = pt[PT_GEARS]
+    par = pt[PT_TAB]
     cyc = road[RD_CYC]
     stops = road[RD_STOPS]
     drops = road[RD_DROPS]
@@ -1365,7 +1413,7 @@ def run_kernel(pt, sh, road, out):
     s_end = par[P_S_END]
     idle = par[P_IDLE]
     ti_dur = par[P_TI]
-    par[P_PIDLE] = interp_tab(par[P_IDLE], pt[PT_FL], 0, 1) * par[P_IDLE]
+    par[P_PIDLE] = tab_interp(par[P_IDLE], par, T_FL, 0, 1) * par[P_IDLE]
 
     t = 0.0
     s = 0.0
@@ -1432,7 +1480,7 @@ def run_kernel(pt, sh, road, out):
                                and stop_elapsed >= par[P_SS_DELAY] - 1e-9)
                     # engine idles (or is off); ramp from the previous engine speed to idle
                     if eng_off:
-                        p_aux_off = interp_tab(idle, aux, 0, 1)
+                        p_aux_off = tab_interp(idle, par, T_AUX, 0, 1)
                         _write(out, n, (t, dt, s, s, 0.0, 0.0, 0.0, grad, 0), (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
                                (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
                                (A_STOP, 0.0, p_aux_off, 0.0, 0.0, 0.0))
@@ -1577,7 +1625,7 @@ def run_kernel(pt, sh, road, out):
             # gear with the clutch slipping if its speed is still at most idle, otherwise the gear for the speed
             # after the traction interruption - instead of rolling for one more step (a delay of one step length)
             gc = start_gear(sinb, cosb, pt, sh)
-            w_c = v1 / par[P_RDYN] * par[P_AXLE] * gears[gc - 1, 0]
+            w_c = v1 / par[P_RDYN] * par[P_AXLE] * gear_ratio(par, gc)
             if w_c <= idle * 1.001:
                 gear = gc
             else:
@@ -1601,7 +1649,7 @@ def run_kernel(pt, sh, road, out):
                 a = -v1 / dt
             v2 = v1 + a * dt
             if in_ti:
-                w_target = v2 / par[P_RDYN] * par[P_AXLE] * gears[next_gear - 1, 0]
+                w_target = v2 / par[P_RDYN] * par[P_AXLE] * gear_ratio(par, next_gear)
                 if w_target < idle:
                     w_target = idle
                 if ti_rem <= dt + 1e-12:
@@ -1694,7 +1742,7 @@ def run_kernel(pt, sh, road, out):
                 res = r_hi
                 f_brake = b_hi
         # clutch: below idle the clutch slips while driving, opens otherwise
-        w_g1 = v1 / par[P_RDYN] * par[P_AXLE] * gears[g - 1, 0]
+        w_g1 = v1 / par[P_RDYN] * par[P_AXLE] * gear_ratio(par, g)
         slip = 1.0 if (w_g1 < idle - 1e-9 or res[19] < idle - 1e-9) else 0.0
         if slip > 0.5 and res[4] <= 0.0:
             gear = 0

@@ -28,22 +28,18 @@ def bracket(row, n, x):
 
 
 @jit
-def bracket_row(tab, r, n, x):
-    """:func:`bracket` on row ``r`` of the 2-D array ``tab`` (the sorted first ``n`` entries of ``tab[r]``).
-
-    Reads the row in place: a row view (``tab[r]``) handed to :func:`bracket` is a new array object whose
-    reference count the compiled code updates on every call, which costs as much as the search itself.
-    """
-    if n < 2 or x <= tab[r, 0]:
+def bracket_at(tab, o, n, x):
+    """:func:`bracket` on the sorted ``n`` entries ``tab[o:o+n]`` of the flat array ``tab`` (clamped)."""
+    if n < 2 or x <= tab[o]:
         return 0, 0.0
-    if x >= tab[r, n - 1]:
+    if x >= tab[o + n - 1]:
         return n - 2, 1.0
     lo = 0
     hi = n - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if tab[r, mid] <= x:
+        if tab[o + mid] <= x:
             lo = mid
         else:
             hi = mid
-    return lo, (x - tab[r, lo]) / (tab[r, hi] - tab[r, lo])
+    return lo, (x - tab[o + lo]) / (tab[o + hi] - tab[o + lo])

@@ -107,13 +107,47 @@ def kernel_groups(setup: SimulationSetup, cycle: PreparedCycle, par: np.ndarray,
     ``PT_*``, ``SH_*`` and ``RD_*`` indices of :mod:`pipeline.sim.kernel`, the types of
     :data:`pipeline.sim.aot.ENTRY_ARGS`)."""
     c = np.ascontiguousarray
-    pt = tuple(c(a, dtype=float) for a in (par, setup.cda, setup.fl, setup.aux, setup.gears, setup.lm_w,
-                                           setup.lm_t, setup.lm_l, setup.lm_n, setup.ret, comps.cpar, comps.ctab,
-                                           comps.cst)) + (tuple(c(a, dtype=float) for a in comps.whr),)
+    pt = (pack_powertrain(setup, par),) + tuple(c(a, dtype=float) for a in (comps.cpar, comps.ctab, comps.cst)) \
+        + (tuple(c(a, dtype=float) for a in comps.whr),)
     sh = tuple(c(a, dtype=float) for a in (setup.pd, setup.pdn, setup.pu, setup.pun))
     road = tuple(c(a, dtype=float) for a in (cycle.segments, cycle.stops, cycle.drops, setup.acc, setup.brk,
                                              setup.dfv, setup.dfd))
     return pt, sh, road
+
+
+def pack_powertrain(setup: SimulationSetup, par: np.ndarray) -> np.ndarray:
+    """The powertrain's flat table of the loop (``pt[PT_TAB]``, layout at ``T_*`` of :mod:`pipeline.sim.kernel`):
+    the parameters ``par``, the header of offsets and sizes, then CdA, full load, auxiliaries, gears, retarder
+    and the loss maps, each row-major."""
+    par = np.asarray(par, dtype=float)
+    if par.shape != (K.N_PAR,):
+        raise ValueError(f"parameter vector of {par.shape} values, the loop expects ({K.N_PAR},)")
+    header = np.zeros(K.N_TAB_HEADER)
+    parts = [par, header]
+    pos = K.N_PAR + K.N_TAB_HEADER
+
+    def put(a) -> int:
+        nonlocal pos
+        a = np.ascontiguousarray(a, dtype=float)
+        o = pos
+        parts.append(a.ravel())
+        pos += a.size
+        return o
+
+    for h, tab in ((K.T_CDA, setup.cda), (K.T_FL, setup.fl), (K.T_AUX, setup.aux), (K.T_GEARS, setup.gears),
+                   (K.T_RET, setup.ret)):
+        tab = np.asarray(tab, dtype=float)
+        if tab.ndim != 2:
+            raise ValueError(f"powertrain table at header {h}: {tab.ndim}-D, the loop expects 2-D")
+        header[h - K.N_PAR:h - K.N_PAR + 3] = (put(tab), tab.shape[0], tab.shape[1])
+    lm_w, lm_t, lm_l = (np.asarray(a, dtype=float) for a in (setup.lm_w, setup.lm_t, setup.lm_l))
+    if lm_l.shape != (lm_w.shape[0], lm_w.shape[1], lm_t.shape[1]) or lm_t.shape[0] != lm_w.shape[0]:
+        raise ValueError(f"loss maps: axes {lm_w.shape}, {lm_t.shape} do not match the losses {lm_l.shape}")
+    for h, a in ((K.T_LM_W, lm_w), (K.T_LM_T, lm_t), (K.T_LM_L, lm_l), (K.T_LM_N, setup.lm_n)):
+        header[h - K.N_PAR] = put(a)
+    header[K.T_LM_S - K.N_PAR] = lm_w.shape[1]
+    header[K.T_LM_TN - K.N_PAR] = lm_t.shape[1]
+    return np.concatenate(parts)
 
 
 def climb_forces_kn(setup: SimulationSetup, sinb: float, cosb: float) -> dict:
@@ -125,26 +159,27 @@ def climb_forces_kn(setup: SimulationSetup, sinb: float, cosb: float) -> dict:
     (the launch, with the clutch slipping) and the largest value over the full-load curve.
     """
     par = setup.par
+    tab = pack_powertrain(setup, par)
     m_g = par[K.P_MASS] * par[K.P_G]
     i1, ia, r = float(setup.gears[0, 0]), float(par[K.P_AXLE]), float(par[K.P_RDYN])
 
     def wheel_force(w_e: float, t_full: float) -> float:
         t_in = t_full - K.interp_tab(w_e, setup.aux, 0, 1) / w_e
-        t_g = (t_in - K.loss_torque(1, w_e, t_in, setup.lm_w, setup.lm_t, setup.lm_l, setup.lm_n)) * i1
+        t_g = (t_in - K.loss_torque(1, w_e, t_in, tab)) * i1
         w_ax = w_e / i1
-        t_w = (t_g - K.loss_torque(0, w_ax, t_g, setup.lm_w, setup.lm_t, setup.lm_l, setup.lm_n)) * ia
+        t_w = (t_g - K.loss_torque(0, w_ax, t_g, tab)) * ia
         return t_w / r / 1000.0
 
     idle = float(par[K.P_IDLE])
-    t_idle = float(K.full_load_at(idle, setup.fl)[0])
+    t_idle = float(K.full_load_at(idle, tab)[0])
     speeds = setup.fl[:, 0][setup.fl[:, 0] >= idle]
-    forces = [wheel_force(float(w), float(K.full_load_at(w, setup.fl)[0])) for w in speeds]
+    forces = [wheel_force(float(w), float(K.full_load_at(w, tab)[0])) for w in speeds]
     k = int(np.argmax(forces))
     grade, rolling = m_g * sinb / 1000.0, par[K.P_RRC] * m_g * cosb / 1000.0
     return {"needed": grade + rolling, "grade": grade, "rolling": rolling,
             "launch": wheel_force(idle, t_idle), "idle_rpm": idle / RPM_TO_RAD_PER_S, "idle_torque_nm": t_idle,
             "peak": forces[k], "peak_rpm": float(speeds[k]) / RPM_TO_RAD_PER_S,
-            "peak_torque_nm": float(K.full_load_at(float(speeds[k]), setup.fl)[0])}
+            "peak_torque_nm": float(K.full_load_at(float(speeds[k]), tab)[0])}
 
 
 def phase_shares(steps: np.ndarray) -> dict:
