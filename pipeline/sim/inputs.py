@@ -49,9 +49,22 @@ class VehicleInputs:
     #: the vehicle (:func:`pipeline.sim.powertrain.build_setup` ``cache``); shared by copies of these inputs
     setup_cache: dict = field(default_factory=dict, repr=False, compare=False)
 
+    #: mission factors already read, by mission profile, with the table they were read from
+    #: (:meth:`mission_factors`; shared by copies of these inputs, valid while their table is the same object)
+    factor_cache: dict = field(default_factory=dict, repr=False, compare=False)
+
     def mission_factors(self, mission_profile: str) -> tuple[float, float, float]:
         """``(correction_factor, cold_hot_balancing_factor, engine_electric_power_w)`` of a mission profile."""
         df = self.whtc_by_mission
+        hit = self.factor_cache.get(mission_profile)
+        if hit is not None and hit[0] is df:
+            return hit[1]
+        out = self._read_mission_factors(df, mission_profile)
+        self.factor_cache[mission_profile] = (df, out)
+        return out
+
+    @staticmethod
+    def _read_mission_factors(df: pd.DataFrame, mission_profile: str) -> tuple[float, float, float]:
         i = int(np.flatnonzero(df["mission"].to_numpy() == mission_profile)[0])
 
         def value(col):

@@ -56,7 +56,8 @@ class MissionResult:
 
 
 def run_loop(setup: SimulationSetup, cycle: PreparedCycle, components=None) -> np.ndarray:
-    """Run the kernel; returns the filled step rows (``K.N_COL`` columns, then the components' outputs).
+    """Run the kernel; returns the filled step rows (``K.N_COL`` columns, then the components' outputs; stored
+    column-major).
     ``components`` (default ``setup.components``) with their initial state.  Raises :class:`SimulationError`
     when the vehicle stalls."""
     par = setup.par.copy()
@@ -96,9 +97,10 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle, components=None) -> n
                 f"driver decision advances time there (known case: a launch from a stop on a downhill gradient "
                 f"with a standstill acceleration limit below the gradient's pull; raise the driver's "
                 f"acceleration_limits at 0 km/h)")
-        # the rows written (a view: the untouched rows of the buffer were never paged in, and a copy of the
-        # written ones would cost as much as a tenth of the loop)
-        return out[:n]
+        # the rows written, column-major: the post-processing reads the step arrays column by column (a
+        # column of the row-major buffer is strided, one cache line per value), and the copy releases the
+        # buffer's unused rows
+        return np.asfortranarray(out[:n])
     raise SimulationError(f"cycle '{cycle.name}': step capacity exceeded")
 
 
