@@ -36,11 +36,11 @@ KERNEL_SOURCES = ("kernel.py", "components.py", "jit.py", "lookup.py", "whr_step
 
 #: Argument types of :data:`ENTRY`: the number of dimensions of each C-contiguous float64 array, a nested
 #: tuple for a tuple of arrays.  Must list :func:`pipeline.sim.kernel.run_kernel`'s parameters in order:
-#: ``pt`` (powertrain: its flat table, the components' cpar, ctab, cst and the WHR unit's tables: par, ex_w,
-#: ex_t, ex_q, bn_v, bn_t, bn_q, h), ``sh`` (shift polygons: pd, pdn, pu, pun), ``road`` (cycle and driver: cyc,
-#: stops, drops, acc, brk, dfv, dfd) and ``out``; ``tests/sim/test_aot.py`` and ``tests/sim/test_jit.py`` check
-#: it against the just-in-time signature.
-ENTRY_ARGS = ((1, 2, 1, 2, (1, 1, 1, 3, 1, 1, 3, 2)), (3, 1, 3, 1), (2, 2, 2, 2, 2, 2, 2), 2)
+#: ``pt`` (powertrain: its flat table, the components' cpar, ctab, cst and the WHR unit's tables as one flat
+#: array), ``sh`` (shift polygons: pd, pdn, pu, pun), ``road`` (cycle and driver: cyc, stops, drops, acc, brk,
+#: dfv, dfd) and ``out``; ``tests/sim/test_aot.py`` and ``tests/sim/test_jit.py`` check it against the
+#: just-in-time signature.
+ENTRY_ARGS = ((1, 2, 1, 2, 1), (3, 1, 3, 1), (2, 2, 2, 2, 2, 2, 2), 2)
 
 #: Return type of :data:`ENTRY`: (rows written, status, distance of the status [m]).
 ENTRY_RETURN = ("int64", "int64", "float64")

@@ -37,8 +37,8 @@ and initial state and names its modal columns (``pipeline/sim/component_setup.py
 (``pipeline.sim.aot.ENTRY_ARGS``) does not change.
 
 The waste heat recovery unit (``KIND_WHR``) is a component whose step function lives in
-:mod:`pipeline.sim.whr_step`; its tables travel in the loop's ``pt`` group as one tuple (``PT_WHR``), handed to
-every step function as ``whr``.
+:mod:`pipeline.sim.whr_step`; its tables travel in the loop's ``pt`` group as one flat array (``PT_WHR``,
+:func:`pipeline.sim.whr_step.pack_whr`), handed to every step function as ``whr``.
 
 This module imports only ``math``, :mod:`pipeline.sim.jit` and :mod:`pipeline.sim.whr_step` (``setup.py``
 compiles them with the loop).
@@ -48,7 +48,7 @@ from __future__ import annotations
 import math
 
 from .jit import jit
-from .whr_step import whr_component_step
+from .whr_step import whr_component_step_flat
 
 # --- common parameter columns ----------------------------------------------------------------------------
 CP_KIND = 0       # component kind (KIND_*)
@@ -314,12 +314,13 @@ def electrical_step(cp, tab, st, op, bus):
 @jit
 def component_step(cp, tab, st, whr, op, bus):
     """Dispatch one component's step function by its kind (``CP_KIND``); an unknown kind does nothing.
-    ``whr`` is the WHR unit's table tuple (:mod:`pipeline.sim.whr_step`; the null tables without a unit)."""
+    ``whr`` holds the WHR unit's tables in one flat array (:func:`pipeline.sim.whr_step.pack_whr`; the null
+    tables without a unit)."""
     kind = int(cp[CP_KIND])
     if kind == KIND_ELECTRICAL:
         return electrical_step(cp, tab, st, op, bus)
     if kind == KIND_WHR:
-        return whr_component_step(st, op, whr)
+        return whr_component_step_flat(st, op, whr)
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     return 0.0, 0.0, zero, (st[0], st[1], st[2], st[3])
 

@@ -31,7 +31,7 @@ PT_TAB = 0
 PT_CPAR = 1
 PT_CTAB = 2
 PT_CST = 3
-# ... and the waste heat recovery unit's tables (pipeline.sim.whr_step, a tuple of arrays; null tables without one)
+# ... and the waste heat recovery unit's tables in one flat array (pipeline.sim.whr_step.pack_whr; null tables without one)
 PT_WHR = 4
 # sh, the shift polygons: downshift lines (gear, point, torque/speed), their point counts, upshift lines, counts
 SH_PD = 0

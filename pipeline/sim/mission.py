@@ -109,8 +109,10 @@ def kernel_groups(setup: SimulationSetup, cycle: PreparedCycle, par: np.ndarray,
     ``PT_*``, ``SH_*`` and ``RD_*`` indices of :mod:`pipeline.sim.kernel`, the types of
     :data:`pipeline.sim.aot.ENTRY_ARGS`)."""
     c = np.ascontiguousarray
+    from .whr_step import pack_whr
+
     pt = (pack_powertrain(setup, par),) + tuple(c(a, dtype=float) for a in (comps.cpar, comps.ctab, comps.cst)) \
-        + (tuple(c(a, dtype=float) for a in comps.whr),)
+        + (pack_whr(comps.whr),)
     sh = tuple(c(a, dtype=float) for a in (setup.pd, setup.pdn, setup.pu, setup.pun))
     road = tuple(c(a, dtype=float) for a in (cycle.segments, cycle.stops, cycle.drops, setup.acc, setup.brk,
                                              setup.dfv, setup.dfd))

@@ -347,6 +347,68 @@ def whr_trace(dt, w, t, engine_on, whr, out):
     return temp
 
 
+# --- the tables as one flat array (how the loop carries them: ``pt[PT_WHR]`` of pipeline.sim.kernel) -------
+# A compiled call receives each array of a tuple as a dozen machine words and updates its reference count, so
+# the loop hands the eight tables down its hot functions as one array: a header of four numbers per table
+# (offset, then its three sizes, 1 for missing dimensions), then the tables, each row-major.  The component
+# step (:func:`whr_component_step_flat`) takes views of the tables again, without copying them.
+
+#: Number of dimensions of the tables ``W_PAR`` ... ``W_H``.
+W_NDIM = (1, 1, 1, 3, 1, 1, 3, 2)
+#: Length of the flat array's header.
+N_WHR_HEADER = 4 * N_W
+
+
+def pack_whr(whr):
+    """The flat array of the WHR tables ``whr`` (the tuple indexed by ``W_*``; layout above)."""
+    import numpy as np
+
+    if len(whr) != N_W:
+        raise ValueError(f"WHR tables: {len(whr)} arrays, expected {N_W}")
+    header = np.zeros(N_WHR_HEADER)
+    parts = [header]
+    pos = N_WHR_HEADER
+    for k, (a, nd) in enumerate(zip(whr, W_NDIM)):
+        a = np.ascontiguousarray(a, dtype=float)
+        if a.ndim != nd:
+            raise ValueError(f"WHR table {k}: {a.ndim}-D, expected {nd}-D")
+        shape = a.shape + (1,) * (3 - nd)
+        header[4 * k:4 * k + 4] = (pos,) + shape
+        parts.append(a.ravel())
+        pos += a.size
+    return np.concatenate(parts)
+
+
+@jit
+def _flat_1d(flat, k):
+    o = int(flat[4 * k])
+    return flat[o:o + int(flat[4 * k + 1])]
+
+
+@jit
+def _flat_2d(flat, k):
+    o = int(flat[4 * k])
+    n0 = int(flat[4 * k + 1])
+    n1 = int(flat[4 * k + 2])
+    return flat[o:o + n0 * n1].reshape((n0, n1))
+
+
+@jit
+def _flat_3d(flat, k):
+    o = int(flat[4 * k])
+    n0 = int(flat[4 * k + 1])
+    n1 = int(flat[4 * k + 2])
+    n2 = int(flat[4 * k + 3])
+    return flat[o:o + n0 * n1 * n2].reshape((n0, n1, n2))
+
+
+@jit
+def whr_views(flat):
+    """The ``whr`` tuple of the tables in the flat array ``flat`` of :func:`pack_whr` (views, no copies)."""
+    return (_flat_1d(flat, W_PAR), _flat_1d(flat, W_EX_W), _flat_1d(flat, W_EX_T), _flat_3d(flat, W_EX_Q),
+            _flat_1d(flat, W_BN_V), _flat_1d(flat, W_BN_T), _flat_3d(flat, W_BN_Q), _flat_2d(flat, W_H))
+
+
 # --- the unit as a component of the loop (pipeline.sim.components, kind KIND_WHR) -------------------------
 #: Modal outputs of the WHR component, in the order of its ``outs``.
 WHR_OUTPUTS = ("p_crank_w", "p_whr_w", "p_bus_w", "temperature_mean_k", "temperature_ss_k")
@@ -396,3 +458,9 @@ def whr_component_step(st, op, whr):
     temp_ss = whr_exhaust_state(w, t_eng, whr)[1] if op[5] > 0.5 else temp_mean
     outs = (p_crank, p, p_bus, temp_mean, temp_ss, 0.0, 0.0, 0.0)
     return p_crank, p_bus, outs, (temp_end, p_next, temp_mean, temp_ss)
+
+
+@jit
+def whr_component_step_flat(st, op, flat):
+    """:func:`whr_component_step` with the tables in the flat array of :func:`pack_whr` (as the loop has them)."""
+    return whr_component_step(st, op, whr_views(flat))
