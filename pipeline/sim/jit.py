@@ -71,6 +71,17 @@ def jit(fn):
     return disp
 
 
+def jit_inline(fn):
+    """:func:`jit` whose body numba inlines into every compiled caller (``inline='always'``): for small hot
+    functions, whose call - the arguments' words and the reference counts of their arrays - costs as much as
+    their body.  Plain Python like :func:`jit`."""
+    if OneSignatureDispatcher is None or _config.DISABLE_JIT:
+        return fn
+    disp = OneSignatureDispatcher(py_func=fn, locals={}, targetoptions=dict(TARGET_OPTIONS, inline="always"))
+    disp.enable_caching()
+    return disp
+
+
 def jit_enabled() -> bool:
     """True when the loop runs compiled."""
     if OneSignatureDispatcher is None:

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 
 from .components import components_advance, components_power
-from .jit import jit
+from .jit import jit, jit_inline
 from .lookup import bracket_at
 
 # --- groups of arrays handed to the loop (tuples; numba passes them as one argument) ---------------------
@@ -212,7 +212,7 @@ def interp_tab(x, tab, xc, yc):
     return tab[lo, yc] + (tab[hi, yc] - tab[lo, yc]) * (x - x0) / (x1 - x0)
 
 
-@jit
+@jit_inline
 def tab_interp(x, tab, h, xc, yc):
     """:func:`interp_tab` on the 2-D table of header entry ``h`` of the powertrain's flat table ``tab``
     (``T_CDA``, ``T_FL``, ...): linear in column ``yc`` over column ``xc``, clamped at the ends."""
@@ -251,7 +251,7 @@ def gear_torque_limit(tab, g):
     return tab[int(tab[T_GEARS]) + (g - 1) * int(tab[T_GEARS + 2]) + 1]
 
 
-@jit
+@jit_inline
 def full_load_at(w, tab):
     """Stationary full-load torque, motoring torque and PT1 time constant at engine speed ``w`` (one search in
     the full-load table of the powertrain's flat table ``tab``)."""
@@ -308,7 +308,7 @@ def loss_torque(g, w, t, tab):
     return (l00 * (1.0 - fx) * (1.0 - fy) + l10 * fx * (1.0 - fy) + l01 * (1.0 - fx) * fy + l11 * fx * fy)
 
 
-@jit
+@jit_inline
 def input_torque(g, w, t_out_reduced, tab):
     """Input torque ``T_in = T_out/i + T_loss(w, T_in)`` (VTLM.md convention, drive and drag alike; loss maps of
     the powertrain's flat table ``tab``).
