@@ -47,7 +47,7 @@ from __future__ import annotations
 
 import math
 
-from .jit import jit
+from .jit import jit, jit_inline
 from .whr_step import whr_component_step_flat
 
 # --- common parameter columns ----------------------------------------------------------------------------
@@ -110,7 +110,7 @@ RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 BIG = 1e30
 
 
-@jit
+@jit_inline
 def curve(tab, o, n, x):
     """Piecewise-linear curve stored flat at ``tab[o:o+2n]`` (``n`` abscissae, then ``n`` values), clamped."""
     if n == 1 or x <= tab[o]:
@@ -150,7 +150,7 @@ def _axis(tab, o, n, x):
     return lo, (x - tab[o + lo]) / (tab[o + hi] - tab[o + lo])
 
 
-@jit
+@jit_inline
 def grid(tab, o, nx, ny, x, y):
     """Bilinear interpolation, clamped at the edges, on a grid stored flat at ``tab[o:]``: ``nx`` x-axis values,
     ``ny`` y-axis values, then the ``nx * ny`` values row by row (x major)."""
