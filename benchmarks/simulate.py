@@ -11,11 +11,12 @@ one line per case:
 ``median_s`` is wall-clock time; ``cpu_median_s`` the process CPU time of the same runs (``time.process_time``),
 the figure to compare on a shared machine, where other jobs stretch the wall-clock time of a run.
 
-Measured on the shared 2-core box (load average 2.5-2.6 from other jobs; medians of 15 warm runs, three
-runs of the script interleaved with the previous version): long-haul cpu_median_s 0.027-0.028 (before the
-call-cost reductions in the loop 0.033-0.034), regional-delivery 0.036-0.037 (0.042-0.044), with battery +
-smart alternator 0.037-0.038 (1.32-1.37x the baseline; before 0.048-0.049, 1.42-1.44x);
-``docs/simulation.md`` ("Speed") has the breakdown.
+Measured on the shared 2-core box (load average 0.9-1.0 from other jobs; medians of 15 warm runs, runs of
+the script interleaved with the previous version): long-haul cpu_median_s 0.017-0.020 (before the loop's
+tables were packed into flat arrays 0.028), regional-delivery 0.023-0.024 (0.038), with battery + smart
+alternator 0.022-0.023 (1.2-1.4x the baseline; before 0.039, 1.37-1.39x); a run
+sharing its core with another job takes up to 1.8 times as long.  ``docs/simulation.md`` ("Speed") has the
+breakdown.
 
 Inputs: the bundled example under ``inputs/`` (the lab artifacts are built first, in a temporary folder, with
 the package's own ``ingest``/``fit-*`` subcommands) or, when it is absent or ``--synthetic`` is given, the
