@@ -330,8 +330,7 @@ def components_power(cpar, ctab, cst, whr, op):
     """Total crankshaft power [W] of all components at operating point ``op`` (their state unchanged).
 
     The electrical system, evaluated in every powertrain evaluation of a vehicle that declares one, is called
-    directly rather than through :func:`component_step`: handing the WHR unit's eight tables down one more
-    call would cost a third of its own step.
+    directly rather than through :func:`component_step` (one call less per evaluation).
     """
     p = 0.0
     bus = 0.0

@@ -25,7 +25,8 @@ Everything is plain floats and float64 arrays so that :func:`pipeline.sim.jit.ji
 ``NUMBA_DISABLE_JIT=1`` runs the same code as Python).  This module imports only :mod:`math`,
 :mod:`pipeline.sim.jit` and :mod:`pipeline.sim.lookup`, like the kernel, so the ahead-of-time build can load it without the package's other
 dependencies.  The tables are built outside the loop by :func:`pipeline.models.whr_mission.build_whr_tables`
-and travel as one tuple ``whr`` of arrays, indexed by the ``W_*`` constants below:
+and are handed to these functions as one tuple ``whr`` of arrays (the loop carries them packed in one flat
+array, :func:`pack_whr`), indexed by the ``W_*`` constants below:
 
 ``whr[W_PAR]``    1-D parameters, indices ``WP_*``
 ``whr[W_EX_W]``   engine speed axis of the exhaust grid [rad/s] (strictly increasing)
