@@ -40,8 +40,8 @@ and initial state and names its modal columns (``pipeline/sim/component_setup.py
 (``pipeline.sim.aot.ENTRY_ARGS``) does not change.
 
 The waste heat recovery unit (``KIND_WHR``) is a component whose step function lives in
-:mod:`pipeline.sim.whr_step`; its tables travel in the loop's ``pt`` group as one tuple (``PT_WHR``), handed to
-every step function as ``whr``.
+:mod:`pipeline.sim.whr_step`; its tables travel in the loop's ``pt`` group as one flat array (``PT_WHR``,
+:func:`pipeline.sim.whr_step.pack_whr`), handed to every step function as ``whr``.
 
 This module imports only ``math``, :mod:`pipeline.sim.jit` and :mod:`pipeline.sim.whr_step` (``setup.py``
 compiles them with the loop).
@@ -50,8 +50,8 @@ from __future__ import annotations
 
 import math
 
-from .jit import jit
-from .whr_step import whr_component_step
+from .jit import jit, jit_inline
+from .whr_step import whr_component_step_flat
 
 # --- common parameter columns ----------------------------------------------------------------------------
 CP_KIND = 0       # component kind (KIND_*)
@@ -117,7 +117,7 @@ RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 BIG = 1e30
 
 
-@jit
+@jit_inline
 def curve(tab, o, n, x):
     """Piecewise-linear curve stored flat at ``tab[o:o+2n]`` (``n`` abscissae, then ``n`` values), clamped."""
     if n == 1 or x <= tab[o]:
@@ -157,7 +157,7 @@ def _axis(tab, o, n, x):
     return lo, (x - tab[o + lo]) / (tab[o + hi] - tab[o + lo])
 
 
-@jit
+@jit_inline
 def grid(tab, o, nx, ny, x, y):
     """Bilinear interpolation, clamped at the edges, on a grid stored flat at ``tab[o:]``: ``nx`` x-axis values,
     ``ny`` y-axis values, then the ``nx * ny`` values row by row (x major)."""
@@ -391,12 +391,13 @@ def electrical_step(cp, tab, st, op, bus):
 @jit
 def component_step(cp, tab, st, whr, op, bus):
     """Dispatch one component's step function by its kind (``CP_KIND``); an unknown kind does nothing.
-    ``whr`` is the WHR unit's table tuple (:mod:`pipeline.sim.whr_step`; the null tables without a unit)."""
+    ``whr`` holds the WHR unit's tables in one flat array (:func:`pipeline.sim.whr_step.pack_whr`; the null
+    tables without a unit)."""
     kind = int(cp[CP_KIND])
     if kind == KIND_ELECTRICAL:
         return electrical_step(cp, tab, st, op, bus)
     if kind == KIND_WHR:
-        return whr_component_step(st, op, whr)
+        return whr_component_step_flat(st, op, whr)
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     return 0.0, 0.0, zero, (st[0], st[1], st[2], st[3])
 
@@ -406,8 +407,7 @@ def components_power(cpar, ctab, cst, whr, op):
     """Total crankshaft power [W] of all components at operating point ``op`` (their state unchanged).
 
     The electrical system, evaluated in every powertrain evaluation of a vehicle that declares one, is called
-    directly rather than through :func:`component_step`: handing the WHR unit's eight tables down one more
-    call would cost a third of its own step.
+    directly rather than through :func:`component_step` (one call less per evaluation).
     """
     p = 0.0
     bus = 0.0
