@@ -137,16 +137,23 @@ def speed_altitude_svg(fig_id: str, distance_m, target_kmh, actual_kmh, altitude
         ax1.no_data("speed not recorded")
     ax1.ylabel = "speed [km/h]"
     ax1.legend("lower right", ncols=2, outside=True)  # above the axes, clear of the traces
-    if altitude_m is not None:
-        ax2.plot(s_km, altitude_m, COLOURS[2], 0.9)
-    else:
-        ax2.no_data("altitude/gradient not recorded")
-    ax2.ylabel = "altitude [m]"
-    ax2.xlabel = "distance [km]"
-    if np.isfinite(s_km).any():
-        ax2._bounds.append(("x", float(np.nanmin(s_km)), float(np.nanmax(s_km))))
-    _share_x([ax1, ax2])
+    _lower_trace(ax1, ax2, s_km, altitude_m, COLOURS[2], 0.9, "altitude [m]", "distance [km]",
+                 "altitude/gradient not recorded")
     return chart.svg(fig_id)
+
+
+def _lower_trace(ax1, ax2, x, y, colour, width, ylabel, xlabel, missing):
+    """The lower panel of two stacked panels sharing ``x``: the trace ``y`` (or a no-data note), its labels,
+    the x range of the data, and the shared x axis."""
+    if y is not None:
+        ax2.plot(x, y, colour, width)
+    else:
+        ax2.no_data(missing)
+    ax2.ylabel = ylabel
+    ax2.xlabel = xlabel
+    if np.isfinite(x).any():
+        ax2._bounds.append(("x", float(np.nanmin(x)), float(np.nanmax(x))))
+    _share_x([ax1, ax2])
 
 
 def gear_engine_speed_svg(fig_id: str, time_s, gear, engine_speed_rpm) -> str:
@@ -163,15 +170,8 @@ def gear_engine_speed_svg(fig_id: str, time_s, gear, engine_speed_rpm) -> str:
     else:
         ax1.no_data("gear not recorded")
     ax1.ylabel = "gear [-]"
-    if engine_speed_rpm is not None:
-        ax2.plot(t, engine_speed_rpm, COLOURS[0], 0.7)
-    else:
-        ax2.no_data("engine speed not recorded")
-    ax2.ylabel = "engine speed [rpm]"
-    ax2.xlabel = "time [s]"
-    if np.isfinite(t).any():
-        ax2._bounds.append(("x", float(np.nanmin(t)), float(np.nanmax(t))))
-    _share_x([ax1, ax2])
+    _lower_trace(ax1, ax2, t, engine_speed_rpm, COLOURS[0], 0.7, "engine speed [rpm]", "time [s]",
+                 "engine speed not recorded")
     return chart.svg(fig_id)
 
 
