@@ -85,6 +85,12 @@ def test_full_run_produces_every_artifact(example_run):
         assert (results / "reports" / f"{veh.stem}.html").is_file()
     assert (results / "comparison.parquet").is_file()
     assert (results / "reports" / "comparison.html").is_file()
+    # the declarations' own checks (energy balance of every run, CO2 per tkm, the simulation's checks) all pass
+    import json
+
+    for f in sorted((results / "declarations").glob("*.json")):
+        failed = [c["name"] for c in json.loads(f.read_text())["checks"] if not c["passed"]]
+        assert failed == [], (f.name, failed)
     # nothing written next to the inputs
     assert not list(inputs.rglob("*.parquet"))
 

@@ -68,9 +68,13 @@ SIGNIFICANT_DIGITS = 10
 WEIGHT_SUM_TOLERANCE = 1e-6
 #: Energy balance closure limit (0.5 % of the positive engine work).
 ENERGY_BALANCE_LIMIT = 0.005
-#: ``e_*_kwh`` summary columns that are not supplied by the engine and so stay out of the balance:
+#: The summary's energy terms the engine's work supplies (``docs/simulation.md``, summary columns): the road
+#: loads, brakes, drivetrain losses, auxiliaries and, with components, their crank energy ``e_components_kwh``.
+#: The other ``e_*_kwh`` columns stay out: the components' own ``e_<name>_*`` and ``e_whr_*`` columns break
+#: ``e_components_kwh`` down (counting them too would count that energy twice), and ``e_aux_ice_off_kwh`` is
 #: auxiliary energy drawn while the engine is off (stop/start phases), supplied by the battery.
-ENERGY_BALANCE_EXCLUDE = ("e_aux_ice_off_kwh",)
+ENERGY_BALANCE_TERMS = ("e_air_kwh", "e_roll_kwh", "e_grad_kwh", "e_inertia_kwh", "e_brake_kwh",
+                        "e_gbx_axl_loss_kwh", "e_ret_loss_kwh", "e_clutch_loss_kwh", "e_aux_kwh", "e_components_kwh")
 
 #: Columns of ``summary.parquet`` the declaration needs.
 SUMMARY_REQUIRED = (
@@ -566,16 +570,14 @@ def _json_safe(v: Any) -> Any:
 def energy_balance(row: Mapping[str, float]) -> dict[str, float]:
     """Energy balance of one summary row.
 
-    ``e_fcmap_pos_kwh + e_fcmap_neg_kwh`` (engine work, the latter <= 0) must equal the sum of all other
-    ``e_*_kwh`` terms (except :data:`ENERGY_BALANCE_EXCLUDE`, energy not supplied by the engine); the closure
-    error is reported relative to the positive engine work.
+    ``e_fcmap_pos_kwh + e_fcmap_neg_kwh`` (engine work, the latter <= 0) must equal the sum of the terms of
+    :data:`ENERGY_BALANCE_TERMS` the row has; the closure error is reported relative to the positive engine
+    work.
 
     Returns ``{"engine_work_kwh", "demand_kwh", "error_kwh", "relative_error"}``.
     """
     engine = float(row["e_fcmap_pos_kwh"]) + float(row["e_fcmap_neg_kwh"])
-    demand = sum(float(v) for k, v in row.items()
-                 if k.startswith("e_") and k.endswith("_kwh")
-                 and k not in ("e_fcmap_pos_kwh", "e_fcmap_neg_kwh", *ENERGY_BALANCE_EXCLUDE))
+    demand = sum(float(row[k]) for k in ENERGY_BALANCE_TERMS if k in row)
     err = engine - demand
     pos = float(row["e_fcmap_pos_kwh"])
     return {"engine_work_kwh": engine, "demand_kwh": demand, "error_kwh": err,

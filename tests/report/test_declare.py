@@ -214,6 +214,22 @@ def test_energy_balance_closure_hand_example():
     assert eb["relative_error"] == pytest.approx(0.005, abs=1e-12)
 
 
+def test_energy_balance_counts_components_once():
+    """A city-bus run with an electrical system and an ORC feeding it (figures of such a summary row, kWh): the
+    engine's work 66.513 - 5.592 = 60.921 equals the road loads, brakes, losses, auxiliaries and the components'
+    crank energy 10.362 summed by hand (60.921); the electrical system's and the WHR unit's own columns break
+    that 10.362 down and must not be added again (they would make the error about 17 kWh)."""
+    row = {"e_fcmap_pos_kwh": 66.513, "e_fcmap_neg_kwh": -5.592, "e_air_kwh": 3.311, "e_roll_kwh": 9.370,
+           "e_grad_kwh": -0.005, "e_inertia_kwh": 0.0, "e_brake_kwh": 19.446, "e_gbx_axl_loss_kwh": 4.741,
+           "e_ret_loss_kwh": 0.0, "e_clutch_loss_kwh": 1.183, "e_aux_kwh": 12.513, "e_components_kwh": 10.362,
+           "e_aux_ice_off_kwh": 0.0, "e_whr_kwh": 2.021, "e_whr_mechanical_kwh": 0.0, "e_whr_electrical_kwh": 2.021,
+           "e_electrical_kwh": 10.362, "e_electrical_demand_kwh": 8.073, "e_electrical_alternator_kwh": 6.052}
+    eb = declare.energy_balance(row)
+    assert eb["engine_work_kwh"] == pytest.approx(60.921, abs=1e-9)
+    assert eb["demand_kwh"] == pytest.approx(60.921, abs=1e-9)
+    assert abs(eb["error_kwh"]) < 1e-9 and eb["relative_error"] <= declare.ENERGY_BALANCE_LIMIT
+
+
 def test_record_validates_and_schema_rejects_broken_record(case):
     rec = run_declare(case)
     from pipeline.schemas import schema_path
