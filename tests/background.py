@@ -16,17 +16,26 @@ class Background:
     runs on the second core while the single-threaded unit tests run on the first; the fixture that needs it
     waits for it (:meth:`wait`).  Output goes to files (a pipe would fill up and block the child)."""
 
-    def __init__(self, args, cwd, folder: Path, env=None):
+    def __init__(self, args, cwd, folder: Path, env=None, interrupt: int | None = None):
+        """``interrupt``: the signal that stops the process cleanly (SIGINT: Snakemake cancels its cluster
+        jobs); SIGTERM when None."""
         folder.mkdir(parents=True, exist_ok=True)
+        self.interrupt = interrupt
         self.args = [str(a) for a in args]
         self._out, self._err = open(folder / "stdout.txt", "w+"), open(folder / "stderr.txt", "w+")
         self.proc = subprocess.Popen(self.args, cwd=cwd, env=env, stdin=subprocess.DEVNULL, stdout=self._out,
                                      stderr=self._err, text=True)
         self._done = None
 
-    def wait(self) -> subprocess.CompletedProcess:
+    def wait(self, timeout: float | None = None) -> subprocess.CompletedProcess:
+        """The ended process (stdout, stderr read back).  With ``timeout`` [s]: past it the process is stopped
+        (:meth:`stop`) and AssertionError is raised."""
         if self._done is None:
-            code = self.proc.wait()
+            try:
+                code = self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.stop()
+                raise AssertionError(f"{' '.join(self.args)} did not finish in {timeout} s") from None
             texts = []
             for fh in (self._out, self._err):
                 fh.seek(0)
@@ -36,9 +45,18 @@ class Background:
         return self._done
 
     def stop(self) -> None:
+        """Stop a running process: its ``interrupt`` signal (else SIGTERM), killed if it has not ended 120 s
+        later."""
         if self._done is None and self.proc.poll() is None:
-            self.proc.terminate()
-            self.proc.wait()
+            if self.interrupt is not None:
+                self.proc.send_signal(self.interrupt)
+            else:
+                self.proc.terminate()
+            try:
+                self.proc.wait(timeout=120)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
 
 
 #: Session fixtures whose subprocess starts when collection ends, if a selected test uses the fixture:

@@ -7,7 +7,8 @@ script's record of why the cluster could not start.
 
 To keep the suite short it builds one vehicle's declaration (every lab artifact behind it, its
 simulation, the declaration), not the whole example, and checks that every artifact is byte-identical
-to a local run of the same target into the same results folder.
+to a local run of the same target into the same results folder.  The SLURM run starts when the tests are
+collected and runs beside the other tests (:mod:`background`).
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from background import Background, background, started
 
 REPO = Path(__file__).resolve().parents[1]
 PROFILE = REPO / "profiles" / "slurm"
@@ -109,30 +111,55 @@ def test_profile_names_only_existing_rules():
     assert set(profile["groups"].values()) <= set(profile["group-components"])
 
 
-@pytest.mark.slurm
-def test_declaration_through_slurm_equals_local_run(tmp_path):
+def _start_slurm_run(tmp_path_factory):
+    """The SLURM run of the test below, started when the tests are collected (:mod:`background`): it mostly
+    waits for the scheduler, so it runs beside the other tests.  None where SLURM cannot run."""
+    if _slurm_unavailable():
+        return None
+    base = tmp_path_factory.mktemp("slurm")
+    results = base / "run" / "results"
+    target = results / "declarations" / f"{VEHICLE}.json"
+    bg = Background([sys.executable, "-m", "snakemake", "--profile", PROFILE, *SINGLE_NODE_ARGS,
+                     "--slurm-logdir", base / "slurm-logs", "--config", f"results={results}", "--", target],
+                    REPO, base / "log", interrupt=signal.SIGINT)
+    bg.base, bg.results, bg.target = base, results, target
+    return bg
+
+
+background("slurm_run")(_start_slurm_run)
+
+
+@pytest.fixture(scope="session")
+def slurm_run(tmp_path_factory):
     reason = _slurm_unavailable()
     if reason:
         pytest.skip(f"SLURM cannot run here: {reason}")
-    results = tmp_path / "run" / "results"
-    target = results / "declarations" / f"{VEHICLE}.json"
-    common = ["--config", f"results={results}", "--", str(target)]
+    bg = started("slurm_run", tmp_path_factory)
+    if bg is None:  # the cluster answered only now
+        pytest.skip("SLURM could not run when the tests were collected")
+    proc = bg.wait(timeout=TIMEOUT_S)
+    out = proc.stdout + proc.stderr
+    if proc.returncode != 0:
+        raise AssertionError(f"snakemake through SLURM failed:\n{out[-10000:]}")
+    return bg, out
 
-    out = snakemake("--profile", str(PROFILE), *SINGLE_NODE_ARGS,
-                    "--slurm-logdir", str(tmp_path / "slurm-logs"), *common)
+
+@pytest.mark.slurm
+def test_declaration_through_slurm_equals_local_run(slurm_run):
+    bg, out = slurm_run
+    results, target = bg.results, bg.target
+    common = ["--config", f"results={results}", "--", str(target)]
     # every job went through sbatch
     assert "has been submitted with SLURM jobid" in out, out[-5000:]
     assert target.is_file()
-    slurm_results = tmp_path / "slurm-results"
+    slurm_results = bg.base / "slurm-results"
     results.rename(slurm_results)
-
     # the same target locally, into the same results folder (provenance records its paths)
     snakemake("--cores", "2", *common)
     assert artifacts(slurm_results) == artifacts(results)
     assert (slurm_results / target.relative_to(results)).read_bytes() == target.read_bytes()
     _, mismatch, errors = filecmp.cmpfiles(slurm_results, results, artifacts(results), shallow=False)
     assert not mismatch and not errors, (mismatch, errors)
-
     declaration = json.loads(target.read_text())
     assert declaration["all_checks_passed"] is True
     # the simulation and the lab artifacts behind it were built through SLURM too
