@@ -27,7 +27,10 @@ engine inertia: ``T_out < 0`` means the wheels drive the engine - braking, coast
 whether the drivetrain is engaged, the motoring margin ``T_drag - (T_out + P_aux/omega + T_inertia)`` (engaged:
 the torque the components may draw with the engine staying on its motoring curve, in fuel cut-off; > 0 when
 the wheels deliver more than the engine's drag, its inertia and the mechanical auxiliaries absorb) and the
-friction brakes' power (> 0: the driver brakes because the engine and the components absorb too little).  Fuel flow is computed after the loop (it does not feed back), so a
+friction brakes' power (> 0: the driver brakes because the engine and the components absorb too little) and
+whether the evaluation belongs to the driver's solve for the engine's motoring point (``OP_MOTORING_SOLVE``;
+that solve returns only the acceleration, whose operating point is then evaluated with the flag 0, like every
+other evaluation and the update call).  Fuel flow is computed after the loop (it does not feed back), so a
 component that needs the exhaust state tabulates it over engine speed and torque.  The engine torque itself
 (``OP_T_ENG``, which includes the components' own power) is only known once the step is accepted: the update
 call passes it, the powertrain evaluation passes NaN.  A component may use it for its new state (e.g. the
@@ -70,7 +73,7 @@ KIND_WHR = 2      # waste heat recovery unit (pipeline.sim.whr_step.whr_componen
 # --- operating point handed to every step function -------------------------------------------------------
 OP_FIELDS = ("dt_s", "vehicle_speed_m_per_s", "acceleration_m_per_s2", "engine_speed_rad_per_s",
              "drivetrain_torque_nm", "engine_on", "engaged", "engine_torque_nm", "motoring_margin_nm",
-             "brake_power_w")
+             "brake_power_w", "motoring_solve")
 OP_DT = 0
 OP_V = 1
 OP_A = 2
@@ -81,6 +84,7 @@ OP_ENGAGED = 6
 OP_T_ENG = 7      # engine torque for the fuel map of the accepted step; NaN inside the powertrain evaluation
 OP_MARGIN = 8     # motoring margin T_drag - (T_out + P_aux/omega + T_inertia) [N m] (engaged steps; 0 disengaged)
 OP_P_BRAKE = 9    # power of the friction brakes [W] (>= 0)
+OP_MOTORING_SOLVE = 10  # 1 inside the driver's solve for the engine's motoring point, else 0
 
 # --- electrical system: parameter columns ----------------------------------------------------------------
 E_DEMAND = 3      # electrical demand of the consumers and engine systems [W]
@@ -285,7 +289,12 @@ def electrical_step(cp, tab, st, op, bus):
       work (``OP_P_BRAKE > 0``) or ``m omega`` covers the alternators' crank power at capacity, they run at
       capacity; for ``0 < m omega`` below that they deliver what ``(m + PARTIAL_CHARGE_MARGIN_NM) omega`` at
       the crankshaft gives through the belt and the ISO 8854 loss map (:func:`alternator_output_for_input`),
-      unless the traction rule asks for more; otherwise (``m <= 0``, the engine fires) the traction rule: the
+      unless the traction rule asks for more.  Inside the driver's solve for the engine's motoring point
+      (``OP_MOTORING_SOLVE``) they run at capacity whenever ``m > 0`` (their output then limited, as always,
+      to the demand plus what the battery takes): that solve's root is where ``m omega`` just covers their
+      crank power at this output limit, within ``PARTIAL_CHARGE_MARGIN_NM`` of it both rules give the limit,
+      and the capacity rule's excess torque is smooth there where the partial rule's is a plateau
+      ``PARTIAL_CHARGE_MARGIN_NM`` above the motoring curve; otherwise (``m <= 0``, the engine fires) the traction rule: the
       battery supplies a share of the demand rising linearly from 0 at ``E_TR_LO`` to 1 at ``E_TR_HI``
       (relieving the engine), and below ``E_SOC_REF`` the alternator recharges with ``E_RECH_P`` in addition.
       With the engine running disengaged (idling, eco-roll, gear shifts: no power from the wheels) the
@@ -340,7 +349,9 @@ def electrical_step(cp, tab, st, op, bus):
                 p_alt = cap
             elif margin > 0.0:
                 p_avail = margin * w_e
-                if cap < BIG and p_avail >= alternator_crank_power(cp, tab, n_alt, cap):
+                at_cap = op[OP_MOTORING_SOLVE] > 0.5 or (cap < BIG and
+                                                         p_avail >= alternator_crank_power(cp, tab, n_alt, cap))
+                if at_cap:
                     p_alt = cap
                 else:
                     p_sur = alternator_output_for_crank_power(cp, tab, n_alt,

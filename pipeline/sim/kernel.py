@@ -445,9 +445,11 @@ def road_forces(a, v1, dt, sinb, cosb, par):
 
 
 @jit
-def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
+def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt, motoring_solve):
     """Powertrain backwards from the wheels to the engine for acceleration ``a`` in gear ``g`` (clutch engaged
-    or slipping at idle).  Returns the operating point and all step-average loss powers.
+    or slipping at idle).  Returns the operating point and all step-average loss powers.  ``motoring_solve``
+    (1.0 inside :func:`solve_acceleration` mode 1, else 0.0) is handed to the components (``OP_MOTORING_SOLVE``
+    of :data:`pipeline.sim.components.OP_FIELDS`).
     """
     par = pt[PT_TAB]
     v2, f_air, f_roll, f_grad, f_inert = road_forces(a, v1, dt, sinb, cosb, par)
@@ -494,7 +496,7 @@ def eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt):
     if pt[PT_CPAR].shape[0] > 0:
         # the motoring margin as components_update forms it from the step row (same operations, same bits)
         op = (dt, vavg, (v2 - v1) / dt, w_e, t_gin, 1.0, 1.0, math.nan,
-              t_drag - t_gin - p_aux / w_e - (t_ine * w_e) / w_e, f_brake * vavg)
+              t_drag - t_gin - p_aux / w_e - (t_ine * w_e) / w_e, f_brake * vavg, motoring_solve)
         p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], pt[PT_WHR], op)
         p_aux_all = p_aux + p_comp
     t_fc = t_gin + p_aux_all / w_e + t_ine
@@ -526,7 +528,10 @@ def solve_acceleration(mode, lo, hi, step, p_prev, pt):
     side, and its operating point.
 
     Mode 0 (full load): largest ``a`` in ``[a_lo, a_hi]`` with excess <= 0 (``a_lo`` returned if none).
-    Mode 1 (motoring): smallest ``a`` with ``T_fc >= T_drag``.  Illinois-modified regula falsi.
+    Mode 1 (motoring): smallest ``a`` with ``T_fc >= T_drag``; its evaluations carry ``motoring_solve = 1``
+    (the smart alternators at capacity while the motoring margin is positive,
+    :func:`pipeline.sim.components.electrical_step`), so callers use its acceleration and evaluate the
+    operating point there themselves.  Illinois-modified regula falsi.
 
     ``lo``, ``hi``: the bracket ends ``(a, res)``, ``res`` the operating point of :func:`eval_engaged` at ``a``
     when the caller has evaluated it already, else :data:`NOT_EVALUATED`; ``step = (v1, dt, g, sinb, cosb)``.
@@ -534,12 +539,13 @@ def solve_acceleration(mode, lo, hi, step, p_prev, pt):
     """
     v1, dt, g, sinb, cosb = step
     t_max = gear_torque_limit(pt[PT_TAB], g)
+    solve = 1.0 if mode == 1 else 0.0
     a_lo, r_lo = lo
     a_hi, r_hi = hi
     if math.isnan(r_lo[0]):
-        r_lo = eval_engaged(a_lo, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+        r_lo = eval_engaged(a_lo, v1, dt, g, sinb, cosb, 0.0, p_prev, pt, solve)
     if math.isnan(r_hi[0]):
-        r_hi = eval_engaged(a_hi, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+        r_hi = eval_engaged(a_hi, v1, dt, g, sinb, cosb, 0.0, p_prev, pt, solve)
     f_lo = excess(mode, r_lo, t_max)
     f_hi = excess(mode, r_hi, t_max)
     if mode == 0:
@@ -557,7 +563,7 @@ def solve_acceleration(mode, lo, hi, step, p_prev, pt):
         a_m = (a_lo * f_hi - a_hi * f_lo) / (f_hi - f_lo)
         if not (a_m > a_lo and a_m < a_hi):
             a_m = 0.5 * (a_lo + a_hi)
-        r_m = eval_engaged(a_m, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+        r_m = eval_engaged(a_m, v1, dt, g, sinb, cosb, 0.0, p_prev, pt, solve)
         f_m = excess(mode, r_m, t_max)
         if abs(f_m) < 1e-7:
             if mode == 0 and f_m <= 0.0:
@@ -595,7 +601,7 @@ def solve_brake_force(a, step, res0, p_prev, pt):
     f_tot = f_air + f_roll + f_grad + f_inert
     b_lo = 0.0
     b_hi = -f_tot if f_tot < 0.0 else 0.0
-    r_hi = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, pt)
+    r_hi = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, pt, 0.0)
     if r_hi[1] - r_hi[3] <= 0.0:
         return b_hi, r_hi
     f_lo = excess(1, res0, 0.0)
@@ -607,7 +613,7 @@ def solve_brake_force(a, step, res0, p_prev, pt):
         b_m = (b_lo * f_hi - b_hi * f_lo) / (f_hi - f_lo)
         if not (b_m > b_lo and b_m < b_hi):
             b_m = 0.5 * (b_lo + b_hi)
-        r_m = eval_engaged(a, v1, dt, g, sinb, cosb, b_m, p_prev, pt)
+        r_m = eval_engaged(a, v1, dt, g, sinb, cosb, b_m, p_prev, pt, 0.0)
         f_m = excess(1, r_m, 0.0)
         if f_m >= 0.0 and f_m < 1e-7:
             return b_m, r_m
@@ -823,7 +829,7 @@ def components_update(pt, out, n):
     w_e = 0.5 * (row[C_WE1] + row[C_WE2])
     op = (row[C_DT], 0.5 * (row[C_V1] + row[C_V2]), row[C_A], w_e, row[C_TOUT],
           row[C_ENG_ON], 1.0 if row[C_GEAR] > 0.5 else 0.0, row[C_TFC],
-          row[C_TDRAG] - row[C_TOUT] - row[C_PAUX] / w_e - row[C_PINE] / w_e, row[C_PBRAKE])
+          row[C_TDRAG] - row[C_TOUT] - row[C_PAUX] / w_e - row[C_PINE] / w_e, row[C_PBRAKE], 0.0)
     components_advance(cpar, pt[PT_CTAB], pt[PT_CST], pt[PT_WHR], op, row)
 
 
@@ -844,7 +850,7 @@ def _neutral_step(a, v1, dt, sinb, cosb, w_e1, w_e2, p_prev, pt):
     p_comp = 0.0
     p_aux_all = p_aux
     if pt[PT_CPAR].shape[0] > 0:
-        op = (dt, 0.5 * (v1 + v2), (v2 - v1) / dt, w_e, 0.0, 1.0, 0.0, math.nan, 0.0, 0.0)
+        op = (dt, 0.5 * (v1 + v2), (v2 - v1) / dt, w_e, 0.0, 1.0, 0.0, math.nan, 0.0, 0.0, 0.0)
         p_comp = components_power(pt[PT_CPAR], pt[PT_CTAB], pt[PT_CST], pt[PT_WHR], op)
         p_aux_all = p_aux + p_comp
     t_ine = par[P_I_ENG] * (w_e2 - w_e1) / dt
@@ -887,7 +893,7 @@ def free_roll_acceleration(v1, dt, sinb, cosb, pt):
 @jit
 def static_fcmap_torque(a, v, g, sinb, cosb, pt):
     """Engine torque for the map and stationary full-load torque at speed ``v`` and acceleration ``a`` in ``g``."""
-    res = eval_engaged(a, v, 1e-3, g, sinb, cosb, 0.0, BIG, pt)
+    res = eval_engaged(a, v, 1e-3, g, sinb, cosb, 0.0, BIG, pt, 0.0)
     return res[1], res[2], 0.5 * (res[5] + res[6])
 
 
@@ -1007,7 +1013,7 @@ def choose_upshift(g, forced, early, mot, p_prev, w_g2, pt, sh):
         w_c = w_g2 * gear_ratio(par, gc) / gear_ratio(par, g)
         if w_c < par[P_IDLE]:
             continue
-        res = eval_engaged(a, v1, dt, gc, sinb, cosb, 0.0, BIG, pt)
+        res = eval_engaged(a, v1, dt, gc, sinb, cosb, 0.0, BIG, pt, 0.0)
         t_fc = res[1]
         if t_fc > (1.0 - par[P_RESERVE]) * res[2]:
             continue
@@ -1072,7 +1078,7 @@ def choose_downshift(g, forced, a, v1, dt, sinb, cosb, w_g2, pt, sh):
             if w_c * ratio_post >= par[P_IDLE]:
                 return gc
             continue
-        res = eval_engaged(a, v1, dt, gc, sinb, cosb, 0.0, BIG, pt)
+        res = eval_engaged(a, v1, dt, gc, sinb, cosb, 0.0, BIG, pt, 0.0)
         if w_c >= polygon_speed(pd[gc - 1], pdn[gc - 1], res[1]):
             return gc
     if forced:
@@ -1124,7 +1130,7 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
     flag = 0
     a = a_cmd
     action = A_CRUISE
-    res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+    res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt, 0.0)
     coasting = lac_k >= 0 and v1 > drops[lac_k, 1] + 1e-9
     if coasting:
         a_mot = solve_acceleration(1, (-10.0, NOT_EVALUATED), (10.0, NOT_EVALUATED), (v1, dt, g, sinb, cosb),
@@ -1170,7 +1176,7 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
         else:
             if v1 + a * dt < 0.0:
                 a = -v1 / dt
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt, 0.0)
             if res[1] > res[2] or res[4] > gear_torque_limit(par, g):
                 a, res = solve_acceleration(0, (-v1 / dt, NOT_EVALUATED), (a, res), (v1, dt, g, sinb, cosb), p_prev,
                                             pt)
@@ -1181,7 +1187,7 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
         if a != a_cmd or f_brake != 0.0:
             a = a_cmd
             f_brake = 0.0
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt, 0.0)
         # eco-roll activates whenever the wheel power at constant speed is negative, i.e. the vehicle would roll
         # without losing speed (seed §4.10.3: P_wheel < 0; ADAS_EcoRoll.md: a_veh,est from F_grad + F_roll +
         # F_aero), not only when the engine's motoring torque is insufficient; the driver must be at least at
@@ -1222,7 +1228,7 @@ def engaged_step(dt, g, pos, lac_k, dptr, p_prev, pt, road, a_allow_given):
             else:
                 action = A_BRAKE
             if a != a_eval:
-                res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+                res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt, 0.0)
             if res[1] < res[3]:
                 f_brake, res = solve_brake_force(a, (v1, dt, g, sinb, cosb), res, p_prev, pt)
     return a, res, f_brake, action, flag, a_des
@@ -1712,14 +1718,14 @@ def run_kernel(pt, sh, road, out):
             hi = dt
             for _ in range(40):
                 mid = 0.5 * (lo + hi)
-                r_m = eval_engaged(-v1 / mid, v1, mid, g, sinb, cosb, 0.0, p_prev, pt)
+                r_m = eval_engaged(-v1 / mid, v1, mid, g, sinb, cosb, 0.0, p_prev, pt, 0.0)
                 if r_m[1] > r_m[2]:
                     hi = mid
                 else:
                     lo = mid
             dt = lo
             a = -v1 / dt
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt)
+            res = eval_engaged(a, v1, dt, g, sinb, cosb, 0.0, p_prev, pt, 0.0)
         if v1 <= 1e-9 and a <= 1e-12 and res[1] > res[2]:
             # standing start on a grade while the full load builds up (PT1): the brake holds the vehicle (hill
             # holder, brake force < 0 = uphill, no work at standstill) and the engine delivers its transient
@@ -1727,12 +1733,12 @@ def run_kernel(pt, sh, road, out):
             b_lo = 0.0
             e_lo = res[1] - res[2]
             b_hi = -(res[8] + res[9])
-            r_hi = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, pt)
+            r_hi = eval_engaged(a, v1, dt, g, sinb, cosb, b_hi, p_prev, pt, 0.0)
             e_hi = r_hi[1] - r_hi[2]
             if e_hi <= 0.0:
                 for _ in range(40):
                     b_m = b_lo - e_lo * (b_hi - b_lo) / (e_hi - e_lo)
-                    r_m = eval_engaged(a, v1, dt, g, sinb, cosb, b_m, p_prev, pt)
+                    r_m = eval_engaged(a, v1, dt, g, sinb, cosb, b_m, p_prev, pt, 0.0)
                     e_m = r_m[1] - r_m[2]
                     if e_m > 0.0:
                         b_lo = b_m
@@ -1769,7 +1775,7 @@ def run_kernel(pt, sh, road, out):
             if tau <= 1e-9:
                 tau = 1e-9
             dt = tau
-            res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt)
+            res = eval_engaged(a, v1, dt, g, sinb, cosb, f_brake, p_prev, pt, 0.0)
             last = True
 
         # ---------------- gear-shift decision (located within the step) ---------------------------------

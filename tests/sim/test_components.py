@@ -75,7 +75,7 @@ def test_alternator_crank_power_equals_the_auxiliary_model(example_inputs):
                               inp.alternator["belt_efficiency"])
     for rpm in (500.0, 600.0, 733.3, 1000.0, 1234.5, 1800.0, 2500.0):
         w = rpm * 2 * math.pi / 60
-        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0, math.nan, -300.0, 0.0)
+        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0, math.nan, -300.0, 0.0, 0.0)
         pc, pb, outs, st = CM.electrical_step(comps.cpar[0], comps.ctab, comps.cst[0], op, 0.0)
         assert pc == pytest.approx(float(aux._crank_power(rpm)), rel=1e-12)
         # a demand above the capacity is reported, not dropped
@@ -92,7 +92,7 @@ def test_several_alternators_share_the_output(example_inputs):
                               inp.alternator["belt_efficiency"])
     for rpm in (600.0, 733.3, 1000.0, 1234.5, 1800.0):
         w = rpm * 2 * math.pi / 60
-        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0, math.nan, -300.0, 0.0)
+        op = (0.5, 10.0, 0.0, w, 200.0, 1.0, 1.0, math.nan, -300.0, 0.0, 0.0)
         pc, pb, outs, st = CM.electrical_step(comps.cpar[0], comps.ctab, comps.cst[0], op, 0.0)
         cap_one = float(inp.alternator_map.output_capacity_w(rpm * inp.alternator["pulley_ratio"]))
         if 1600.0 <= cap_one:
@@ -269,7 +269,7 @@ def _smart_cp(inputs, clutch):
 
 def _step(comps, margin, p_brake=0.0, engaged=1.0, rpm=1000.0):
     w = rpm * 2 * math.pi / 60
-    op = (0.5, 8.0, -0.5, w, -300.0, 1.0, engaged, math.nan, margin, p_brake)
+    op = (0.5, 8.0, -0.5, w, -300.0, 1.0, engaged, math.nan, margin, p_brake, 0.0)
     pc, pb, outs, st = CM.electrical_step(comps.cpar[0], comps.ctab, comps.cst[0], op, 0.0)
     return w, pc, outs
 
