@@ -14,7 +14,8 @@ the figure to compare on a shared machine, where other jobs stretch the wall-clo
 Measured on the shared 2-core box (load average 0.9-1.0 from other jobs; medians of 15 warm runs, runs of
 the script interleaved with the previous version): long-haul cpu_median_s 0.017-0.020 (before the loop's
 tables were packed into flat arrays 0.028), regional-delivery 0.023-0.024 (0.038), with battery + smart
-alternator 0.022-0.023 (1.2-1.4x the baseline; before 0.039, 1.37-1.39x); a run
+alternator 0.022-0.023 (1.2-1.4x the baseline; before 0.039, 1.37-1.39x; with load average 2.8-3.1
+0.022-0.023 against a long haul of 0.016-0.018, 1.3-1.4x); a run
 sharing its core with another job takes up to 1.8 times as long.  ``docs/simulation.md`` ("Speed") has the
 breakdown.
 

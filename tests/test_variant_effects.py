@@ -61,7 +61,7 @@ def test_led_lighting_saves_on_the_city_bus(comparison):
 
 @pytest.mark.xfail(strict=True, reason="charging with braking energy only (never with the engine fired), three "
                                        "150 A alternators, 3.5 kW demand and a 5.2 kW LFP buffer battery, the smart "
-                                       "strategy saves -0.58 / -0.66 % (low / reference; -0.87 / -0.99 % with an "
+                                       "strategy saves -0.57 / -0.71 % (low / reference; -0.87 / -0.99 % with an "
                                        "alternator clutch, a side run): the bus brakes engaged, in fuel cut-off, "
                                        "6 % of the mission, which collects 0.62 kWh of 8.1 kWh at the alternators' "
                                        "and the pack's power limits; another 10 % it brakes with the clutch open "

@@ -267,9 +267,9 @@ def _smart_cp(inputs, clutch):
     return comps
 
 
-def _step(comps, margin, p_brake=0.0, engaged=1.0, rpm=1000.0):
+def _step(comps, margin, p_brake=0.0, engaged=1.0, rpm=1000.0, motoring_solve=0.0):
     w = rpm * 2 * math.pi / 60
-    op = (0.5, 8.0, -0.5, w, -300.0, 1.0, engaged, math.nan, margin, p_brake, 0.0)
+    op = (0.5, 8.0, -0.5, w, -300.0, 1.0, engaged, math.nan, margin, p_brake, motoring_solve)
     pc, pb, outs, st = CM.electrical_step(comps.cpar[0], comps.ctab, comps.cst[0], op, 0.0)
     return w, pc, outs
 
@@ -313,6 +313,33 @@ def test_smart_alternator_charges_only_what_the_engine_in_fuel_cut_off_gives(exa
     # engine running disengaged (a stop), SOC above the recharge threshold: the battery supplies the demand
     w, pc, outs = _step(comps, 0.0, engaged=0.0)
     assert outs[1] == 0.0 and pc == (0.0 if clutch else pytest.approx(idle_crank, rel=1e-9))
+
+
+def test_smart_alternator_in_the_motoring_point_solve(example_inputs):
+    """Inside the motoring-point solve the smart alternators run at capacity whenever the margin is positive
+    (28 V x 85.5 A = 2394 W at 3000 rpm, crankshaft 13.807 N m x 3000 rpm / 0.95, as above); within
+    PARTIAL_CHARGE_MARGIN_NM below the margin that covers this crank power -- where the solve's root lies, its
+    excess torque below the 1e-7 N m acceptance -- the partial rule also gives the capacity, so the operating
+    point evaluated outside the solve at the root's acceleration is the same."""
+    comps = _smart_cp(example_inputs, False)
+    cap = 28.0 * 85.5
+    crank_cap = 13.807 * 3000.0 * math.pi / 30.0 / 0.95
+    w = 1000.0 * 2 * math.pi / 60
+    for m in (2000.0 / w, 0.5 * crank_cap / w, 1e-3):
+        _w, pc, outs = _step(comps, m, motoring_solve=1.0)
+        assert outs[1] == pytest.approx(cap, rel=1e-9) and pc == pytest.approx(crank_cap, rel=1e-9)
+        _w, pc0, outs0 = _step(comps, m)
+        if m > 1.0:  # partial charging (a margin of 1e-3 N m is below the zero-current loss)
+            assert outs0[1] < cap and pc0 == pytest.approx((m + 1e-6) * w, rel=1e-12)
+    for below in (0.0, 5e-8, 0.9e-6):
+        m = crank_cap / w - below
+        _w, pc, outs = _step(comps, m, motoring_solve=1.0)
+        _w, pc0, outs0 = _step(comps, m)
+        assert outs0[1] == pytest.approx(cap, rel=1e-12) and pc0 == pytest.approx(crank_cap, rel=1e-12)
+        assert (pc0, outs0[1], outs0[2]) == (pc, outs[1], outs[2])
+    # no effect where the engine fires or the drivetrain is open
+    for m, engaged in ((-20.0, 1.0), (0.0, 0.0)):
+        assert _step(comps, m, engaged=engaged, motoring_solve=1.0)[1:] == _step(comps, m, engaged=engaged)[1:]
 
 
 def test_alternator_output_for_input_inverts_the_crank_power(example_inputs):
