@@ -294,9 +294,10 @@ def electrical_step(cp, tab, st, op, bus):
       to the demand plus what the battery takes): that solve's root is where ``m omega`` just covers their
       crank power at this output limit, within ``PARTIAL_CHARGE_MARGIN_NM`` of it both rules give the limit,
       and the capacity rule's excess torque is smooth there where the partial rule's is a plateau
-      ``PARTIAL_CHARGE_MARGIN_NM`` above the motoring curve; otherwise (``m <= 0``, the engine fires) the traction rule: the
-      battery supplies a share of the demand rising linearly from 0 at ``E_TR_LO`` to 1 at ``E_TR_HI``
-      (relieving the engine), and below ``E_SOC_REF`` the alternator recharges with ``E_RECH_P`` in addition.
+      ``PARTIAL_CHARGE_MARGIN_NM`` above the motoring curve; otherwise (``m <= 0``, the engine fires) the
+      traction rule: the battery supplies a share of the demand rising linearly from 0 at ``E_TR_LO`` to 1 at
+      ``E_TR_HI`` (relieving the engine), and below ``E_SOC_REF`` the alternator recharges with ``E_RECH_P`` in
+      addition.
       With the engine running disengaged (idling, eco-roll, gear shifts: no power from the wheels) the
       battery supplies the demand as long as the SOC is above ``E_SOC_REF``;
     - engine off: the battery supplies what it can.
