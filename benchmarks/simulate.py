@@ -43,9 +43,11 @@ def build_example_inputs(inputs: Path, vehicle_id: str, work: Path):
     from pipeline.sim.lab_artifacts import build_lab_artifacts
 
     p = build_lab_artifacts(inputs, work, vehicle_id)
-    return load_vehicle_inputs(p["vehicle"], p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
-                               {k: str(v) for k, v in p["cycles"].items()}, p.get("alternator_map"),
-                               p.get("alternator_yaml"))
+    out = load_vehicle_inputs(p["vehicle"], p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
+                              {k: str(v) for k, v in p["cycles"].items()}, p.get("alternator_map"),
+                              p.get("alternator_yaml"))
+    out.paths = p
+    return out
 
 
 def synthetic_inputs():
@@ -69,6 +71,36 @@ def with_smart_electrical(inputs):
     out.vehicle["auxiliaries"] = [a for a in out.vehicle.get("auxiliaries", []) if a["type"] != "alternator"]
     out.vehicle["components"] = [dict(SMART_ELECTRICAL)]
     return out
+
+
+#: WHR unit of the "with battery + smart alternator + WHR" case: the example's ORC feeding the electrical
+#: system (its burner-bench map on the engine's exhaust map, every step through the exhaust line's lag).
+WHR = {"unit": "orc1", "kind": "orc", "delivery": "electrical"}
+
+
+def with_smart_electrical_and_whr(root: Path, inputs, work: Path):
+    """The inputs of :func:`with_smart_electrical` plus the WHR unit :data:`WHR`, its lab artifacts built in
+    ``work`` and read through :func:`pipeline.sim.inputs.load_vehicle_inputs` as a simulation job reads them."""
+    import copy
+
+    from pipeline.errors import InputError
+    from pipeline.io.yamlschema import fill_defaults, json_schema, validate_yaml
+    from pipeline.sim.inputs import load_vehicle_inputs
+    from pipeline.sim.lab_artifacts import build_whr_artifacts
+
+    vehicle = copy.deepcopy(with_smart_electrical(inputs).vehicle)
+    vehicle["whr"] = dict(WHR)
+    schema = json_schema("vehicle")
+    problems = validate_yaml(vehicle, schema, "the benchmark's vehicle")
+    if problems:
+        raise InputError(problems)
+    vehicle = fill_defaults(vehicle, schema)
+    w = build_whr_artifacts(root, work, WHR["unit"], vehicle["engine"])
+    p = inputs.paths
+    return load_vehicle_inputs(p["vehicle"], p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
+                               {k: str(v) for k, v in p["cycles"].items()}, p.get("alternator_map"),
+                               p.get("alternator_yaml"), vehicle=vehicle, whr_map_path=w["whr_map"],
+                               exhaust_map_path=w["exhaust_map"])
 
 
 def bench(inputs, runs: int, cases=CASES, label: str = "") -> list[str]:
@@ -124,6 +156,8 @@ def main(argv=None) -> int:
             inputs = build_example_inputs(root, vid, Path(tmp))
             lines = bench(inputs, a.runs)
             lines += bench(with_smart_electrical(inputs), a.runs, ("long-haul",), "+battery+smart-alternator")
+            whr = with_smart_electrical_and_whr(root, inputs, Path(tmp))
+            lines += bench(whr, a.runs, ("long-haul",), "+battery+smart-alternator+whr")
     from pipeline.sim.jit import jit_enabled
 
     print(f"# inputs: {source}; jit={'on' if jit_enabled() else 'off'}", file=sys.stderr)

@@ -85,3 +85,20 @@ def build_lab_artifacts(inputs: Path, out: Path, vehicle_id: str = "tractor-4x2"
                  "--output", out / "cycles" / f"{c}.parquet")
             paths["cycles"][c] = out / "cycles" / f"{c}.parquet"
     return paths
+
+
+def build_whr_artifacts(inputs: Path, out: Path, unit: str, engine: str) -> dict:
+    """WHR artifacts of unit ``unit`` on engine ``engine`` built in ``out`` (as the workflow's
+    ``ingest_exhaust_map``, ``ingest_burner_bench`` and ``fit_whr_map`` rules build them): the paths
+    ``whr_map`` and ``exhaust_map`` that :func:`pipeline.sim.inputs.load_vehicle_inputs` takes."""
+    from ..io.yamlschema import read_whr_yaml
+
+    wi, wo, eo = inputs / "whr" / unit, out / "whr" / unit, out / "engines" / engine
+    _cli("ingest", "--rule", "ingest_exhaust_map", "--kind", "exhaust_map", "--input",
+         inputs / "engines" / engine / "exhaust_map.csv", "--output", eo / "exhaust_map.parquet")
+    _cli("ingest", "--rule", "ingest_burner_bench", "--kind", "burner_bench", "--input", wi / "burner_bench.csv",
+         "--output", wo / "burner_bench.parquet")
+    sink = read_whr_yaml(wi / "whr.yaml").get("sink_temperature_c", 90.0)
+    _cli("fit-whr-map", "--bench", wo / "burner_bench.parquet", "--exhaust-map", eo / "exhaust_map.parquet",
+         "--sink-temperature-c", sink, "--out", wo / "whr_map.parquet")
+    return {"whr_map": wo / "whr_map.parquet", "exhaust_map": eo / "exhaust_map.parquet"}

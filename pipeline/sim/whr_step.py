@@ -416,6 +416,20 @@ WHR_OUTPUTS = ("p_crank_w", "p_whr_w", "p_bus_w", "temperature_mean_k", "tempera
 
 
 @jit
+def whr_delivery(st, op, par):
+    """``(p_crank, p, p_bus)`` [W] of a step: the power ``p`` the unit delivers (``st[1]``; 0 with the engine
+    off), to the crankshaft (``p_crank = -p``) or into the electrical bus (``p_bus = p``) as declared."""
+    p = st[1] if op[5] > 0.5 else 0.0
+    p_crank = 0.0
+    p_bus = 0.0
+    if par[WP_DELIVERY] > 0.5:
+        p_crank = -p
+    else:
+        p_bus = p
+    return p_crank, p, p_bus
+
+
+@jit
 def whr_component_step(st, op, whr):
     """The WHR unit as a component of the loop for one step (``docs/simulation.md``, *Waste heat recovery*).
 
@@ -440,14 +454,7 @@ def whr_component_step(st, op, whr):
     :mod:`pipeline.sim.components`); ``outs`` are :data:`WHR_OUTPUTS` (the mean and steady-state inlet
     temperatures of the accepted step; the previous step's inside the powertrain evaluation).
     """
-    par = whr[W_PAR]
-    p = st[1] if op[5] > 0.5 else 0.0
-    p_crank = 0.0
-    p_bus = 0.0
-    if par[WP_DELIVERY] > 0.5:
-        p_crank = -p
-    else:
-        p_bus = p
+    p_crank, p, p_bus = whr_delivery(st, op, whr[W_PAR])
     t_eng = op[7]
     if t_eng != t_eng:   # NaN: powertrain evaluation, state unchanged
         return p_crank, p_bus, (p_crank, p, p_bus, st[2], st[3], 0.0, 0.0, 0.0), (st[0], st[1], st[2], st[3])
@@ -463,5 +470,10 @@ def whr_component_step(st, op, whr):
 
 @jit
 def whr_component_step_flat(st, op, flat):
-    """:func:`whr_component_step` with the tables in the flat array of :func:`pack_whr` (as the loop has them)."""
+    """:func:`whr_component_step` with the tables in the flat array of :func:`pack_whr` (as the loop has them);
+    inside the powertrain evaluation (``OP_T_ENG`` NaN: the state unchanged, only the delivered power needed)
+    without building the table views."""
+    if op[7] != op[7]:
+        p_crank, p, p_bus = whr_delivery(st, op, _flat_1d(flat, W_PAR))
+        return p_crank, p_bus, (p_crank, p, p_bus, st[2], st[3], 0.0, 0.0, 0.0), (st[0], st[1], st[2], st[3])
     return whr_component_step(st, op, whr_views(flat))
