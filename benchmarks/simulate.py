@@ -3,7 +3,8 @@
 Times, in-process, one simulation (loop + fuel + summary + checks; the vehicle setup included) of the
 100 km long-haul and regional-delivery missions (VECTO's cycles): the cold first call (JIT compile, or
 loading numba's on-disk cache) and the median of >= 5 warm runs after a warm-up; then the long-haul mission
-with the alternator auxiliary replaced by a battery and a smart alternator (:data:`SMART_ELECTRICAL`).  Prints
+with the alternator auxiliary replaced by a battery and a smart alternator (:data:`SMART_ELECTRICAL`), and
+the same with the example's ORC feeding the electrical system (:data:`WHR`; example inputs only).  Prints
 one line per case:
 
     <case> median_s=<x> cpu_median_s=<c> cold_s=<y> steps=<n> simulated_s_per_s=<z>
@@ -16,7 +17,8 @@ the script interleaved with the previous version): long-haul cpu_median_s 0.017-
 tables were packed into flat arrays 0.028), regional-delivery 0.023-0.024 (0.038), with battery + smart
 alternator 0.022-0.023 (1.2-1.4x the baseline; before 0.039, 1.37-1.39x; with load average 2.8-3.1
 0.022-0.023 against a long haul of 0.016-0.018, 1.3-1.4x); a run
-sharing its core with another job takes up to 1.8 times as long.  ``docs/simulation.md`` ("Speed") has the
+sharing its core with another job takes up to 1.8 times as long.  With the ORC as well (load average
+0.6-1.6): 0.033, 1.7-1.9x the long haul.  ``docs/simulation.md`` ("Speed") has the
 breakdown.
 
 Inputs: the bundled example under ``inputs/`` (the lab artifacts are built first, in a temporary folder, with
