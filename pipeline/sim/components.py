@@ -54,7 +54,7 @@ from __future__ import annotations
 import math
 
 from .jit import jit, jit_inline
-from .whr_step import whr_component_step_flat
+from .whr_step import whr_component_step_flat, whr_delivered_power
 
 # --- common parameter columns ----------------------------------------------------------------------------
 CP_KIND = 0       # component kind (KIND_*)
@@ -424,8 +424,11 @@ def components_power(cpar, ctab, cst, whr, op):
     p = 0.0
     bus = 0.0
     for i in range(cpar.shape[0]):
-        if int(cpar[i, CP_KIND]) == KIND_ELECTRICAL:
+        kind = int(cpar[i, CP_KIND])
+        if kind == KIND_ELECTRICAL:
             pc, pb, outs, new = electrical_step(cpar[i], ctab, cst[i], op, bus)
+        elif kind == KIND_WHR and op[OP_T_ENG] != op[OP_T_ENG]:
+            pc, pb = whr_delivered_power(cst[i], op, whr)  # the step's fixed power (whr_component_step)
         else:
             pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
         p += pc

@@ -430,6 +430,17 @@ def whr_delivery(st, op, par):
 
 
 @jit
+def whr_delivered_power(st, op, flat):
+    """``(p_crank, p_bus)`` [W] of :func:`whr_delivery`, the delivery read straight from the flat tables of
+    :func:`pack_whr` (no views): what the powertrain evaluation needs of the unit, whose power is fixed within
+    a step."""
+    p = st[1] if op[5] > 0.5 else 0.0
+    if flat[int(flat[4 * W_PAR]) + WP_DELIVERY] > 0.5:
+        return -p, 0.0
+    return 0.0, p
+
+
+@jit
 def whr_component_step(st, op, whr):
     """The WHR unit as a component of the loop for one step (``docs/simulation.md``, *Waste heat recovery*).
 
