@@ -81,9 +81,9 @@ def test_a_killed_holder_leaves_no_blocking_lock(tmp_path):
     release_results_lock(results)
 
 
-def _snakemake(inputs, results, *targets, background=False):
+def _snakemake(inputs, results, *targets, background=False, config=()):
     cmd = [sys.executable, "-m", "snakemake", "--cores", "1", "--nolock", "--config", f"inputs={inputs}",
-           f"results={results}", *(["--", *map(str, targets)] if targets else [])]
+           f"results={results}", *config, *(["--", *map(str, targets)] if targets else [])]
     if background:
         return subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                 start_new_session=True)
@@ -93,10 +93,12 @@ def _snakemake(inputs, results, *targets, background=False):
 def test_second_run_on_a_results_folder_in_use_is_refused_and_a_killed_run_frees_it(tmp_path):
     inputs, results = tmp_path / "inputs", tmp_path / "results"
     shutil.copytree(REPO / "inputs", inputs)
-    # the first run simulates the example vehicles (minutes); the WHR map is no part of it (no WHR on them)
-    first = _snakemake(inputs, results, results / "simulation" / "batch-001",
-                       background=True)
-    small = results / "whr" / "orc1" / "whr_map.parquet"
+    # the first run builds the lab artifacts of the first simulation batch and simulates it, a process per
+    # job (about half a minute on one core); the down-speeding gearbox's loss map is no part of it (the
+    # variant that uses it is in the second batch)
+    first = _snakemake(inputs, results, results / "simulation" / "batch-001", background=True,
+                       config=["worker=false"])
+    small = results / "gearboxes" / "amt12-dd" / "loss_map.parquet"
     try:
         deadline = time.monotonic() + WAIT_S
         while not _is_locked(results / LOCK_NAME):
