@@ -18,7 +18,7 @@ tables were packed into flat arrays 0.028), regional-delivery 0.023-0.024 (0.038
 alternator 0.022-0.023 (1.2-1.4x the baseline; before 0.039, 1.37-1.39x; with load average 2.8-3.1
 0.022-0.023 against a long haul of 0.016-0.018, 1.3-1.4x); a run
 sharing its core with another job takes up to 1.8 times as long.  With the ORC as well (load average
-0.6-1.6): 0.033, 1.7-1.9x the long haul.  ``docs/simulation.md`` ("Speed") has the
+0.6-0.9): 0.030-0.031, 1.7-1.9x the long haul.  ``docs/simulation.md`` ("Speed") has the
 breakdown.
 
 Inputs: the bundled example under ``inputs/`` (the lab artifacts are built first, in a temporary folder, with
