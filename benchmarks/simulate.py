@@ -81,28 +81,25 @@ WHR = {"unit": "orc1", "kind": "orc", "delivery": "electrical"}
 
 
 def with_smart_electrical_and_whr(root: Path, inputs, work: Path):
-    """The inputs of :func:`with_smart_electrical` plus the WHR unit :data:`WHR`, its lab artifacts built in
-    ``work`` and read through :func:`pipeline.sim.inputs.load_vehicle_inputs` as a simulation job reads them."""
+    """The inputs of :func:`with_smart_electrical` plus the WHR unit :data:`WHR`: the vehicle written to
+    ``work`` as a vehicle file, its WHR lab artifacts built there, both read through
+    :func:`pipeline.sim.inputs.load_vehicle_inputs` as a simulation job reads them (schema and defaults)."""
     import copy
 
-    from pipeline.errors import InputError
-    from pipeline.io.yamlschema import fill_defaults, json_schema, validate_yaml
+    import yaml
+
     from pipeline.sim.inputs import load_vehicle_inputs
     from pipeline.sim.lab_artifacts import build_whr_artifacts
 
     vehicle = copy.deepcopy(with_smart_electrical(inputs).vehicle)
     vehicle["whr"] = dict(WHR)
-    schema = json_schema("vehicle")
-    problems = validate_yaml(vehicle, schema, "the benchmark's vehicle")
-    if problems:
-        raise InputError(problems)
-    vehicle = fill_defaults(vehicle, schema)
+    path = work / "vehicle-smart-whr.yaml"
+    path.write_text(yaml.safe_dump(vehicle, sort_keys=False))
     w = build_whr_artifacts(root, work, WHR["unit"], vehicle["engine"])
     p = inputs.paths
-    return load_vehicle_inputs(p["vehicle"], p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
+    return load_vehicle_inputs(path, p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
                                {k: str(v) for k, v in p["cycles"].items()}, p.get("alternator_map"),
-                               p.get("alternator_yaml"), vehicle=vehicle, whr_map_path=w["whr_map"],
-                               exhaust_map_path=w["exhaust_map"])
+                               p.get("alternator_yaml"), whr_map_path=w["whr_map"], exhaust_map_path=w["exhaust_map"])
 
 
 def bench(inputs, runs: int, cases=CASES, label: str = "") -> list[str]:

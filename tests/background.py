@@ -64,7 +64,6 @@ class Background:
 BACKGROUND: dict = {}
 _STARTED: dict = {}
 _LOCK = threading.Lock()
-_QUEUE: list = []
 
 
 def background(fixture: str):
@@ -93,9 +92,7 @@ def pytest_collection_finish(session):
     wanted = {name for item in session.items for name in getattr(item, "fixturenames", ())}
     names = [name for name in BACKGROUND if name in wanted]
     if names:
-        t = threading.Thread(target=_run_queue, args=(names, session.config._tmp_path_factory), daemon=True)
-        t.start()
-        _QUEUE.append(t)
+        threading.Thread(target=_run_queue, args=(names, session.config._tmp_path_factory), daemon=True).start()
 
 
 def pytest_sessionfinish(session):

@@ -46,15 +46,16 @@ The waste heat recovery unit (``KIND_WHR``) is a component whose step function l
 :mod:`pipeline.sim.whr_step`; its tables travel in the loop's ``pt`` group as one flat array (``PT_WHR``,
 :func:`pipeline.sim.whr_step.pack_whr`), handed to every step function as ``whr``.
 
-This module imports only ``math``, :mod:`pipeline.sim.jit` and :mod:`pipeline.sim.whr_step` (``setup.py``
-compiles them with the loop).
+This module imports only ``math``, :mod:`pipeline.sim.jit`, :mod:`pipeline.sim.lookup` and
+:mod:`pipeline.sim.whr_step` (``setup.py`` compiles them with the loop).
 """
 from __future__ import annotations
 
 import math
 
 from .jit import jit, jit_inline
-from .whr_step import whr_component_step_flat, whr_delivered_power
+from .lookup import bracket_at
+from .whr_step import whr_component_step_flat, whr_delivery, whr_delivery_flat
 
 # --- common parameter columns ----------------------------------------------------------------------------
 CP_KIND = 0       # component kind (KIND_*)
@@ -128,45 +129,19 @@ def curve(tab, o, n, x):
         return tab[o + n]
     if x >= tab[o + n - 1]:
         return tab[o + 2 * n - 1]
-    lo = 0
-    hi = n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if tab[o + mid] <= x:
-            lo = mid
-        else:
-            hi = mid
+    lo = bracket_at(tab, o, n, x)[0]
+    hi = lo + 1
     x0 = tab[o + lo]
     x1 = tab[o + hi]
     return tab[o + n + lo] + (tab[o + n + hi] - tab[o + n + lo]) * (x - x0) / (x1 - x0)
-
-
-@jit
-def _axis(tab, o, n, x):
-    """Cell index and fraction of ``x`` on the increasing axis ``tab[o:o+n]``, clamped at its ends."""
-    if n == 1:
-        return 0, 0.0
-    if x <= tab[o]:
-        return 0, 0.0
-    if x >= tab[o + n - 1]:
-        return n - 2, 1.0
-    lo = 0
-    hi = n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if tab[o + mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    return lo, (x - tab[o + lo]) / (tab[o + hi] - tab[o + lo])
 
 
 @jit_inline
 def grid(tab, o, nx, ny, x, y):
     """Bilinear interpolation, clamped at the edges, on a grid stored flat at ``tab[o:]``: ``nx`` x-axis values,
     ``ny`` y-axis values, then the ``nx * ny`` values row by row (x major)."""
-    i, fx = _axis(tab, o, nx, x)
-    j, fy = _axis(tab, o + nx, ny, y)
+    i, fx = bracket_at(tab, o, nx, x)
+    j, fy = bracket_at(tab, o + nx, ny, y)
     i1 = i + 1 if nx > 1 else i
     j1 = j + 1 if ny > 1 else j
     z = o + nx + ny
@@ -181,7 +156,7 @@ def alternator_output_for_input(tab, o, ns, npw, n_alt, p_in):
     seed §4.3.4.1).  At a fixed speed the bilinear loss is piecewise linear in ``P_el`` between the grid's power
     nodes and constant beyond the last one, so the inverse is exact segment by segment.  0 when ``p_in`` does not
     cover the loss at zero current."""
-    i, fx = _axis(tab, o, ns, n_alt)
+    i, fx = bracket_at(tab, o, ns, n_alt)
     i1 = i + 1 if ns > 1 else i
     z = o + ns + npw
     p0 = tab[o + ns]
@@ -428,7 +403,7 @@ def components_power(cpar, ctab, cst, whr, op):
         if kind == KIND_ELECTRICAL:
             pc, pb, outs, new = electrical_step(cpar[i], ctab, cst[i], op, bus)
         elif kind == KIND_WHR and op[OP_T_ENG] != op[OP_T_ENG]:
-            pc, pb = whr_delivered_power(cst[i], op, whr)  # the step's fixed power (whr_component_step)
+            pc, _p, pb = whr_delivery(cst[i], op, whr_delivery_flat(whr))  # the step's fixed power
         else:
             pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
         p += pc

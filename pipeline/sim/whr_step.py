@@ -416,13 +416,14 @@ WHR_OUTPUTS = ("p_crank_w", "p_whr_w", "p_bus_w", "temperature_mean_k", "tempera
 
 
 @jit
-def whr_delivery(st, op, par):
+def whr_delivery(st, op, delivery):
     """``(p_crank, p, p_bus)`` [W] of a step: the power ``p`` the unit delivers (``st[1]``; 0 with the engine
-    off), to the crankshaft (``p_crank = -p``) or into the electrical bus (``p_bus = p``) as declared."""
+    off), to the crankshaft (``p_crank = -p``) or into the electrical bus (``p_bus = p``) as declared
+    (``delivery``: the unit's ``WP_DELIVERY``)."""
     p = st[1] if op[5] > 0.5 else 0.0
     p_crank = 0.0
     p_bus = 0.0
-    if par[WP_DELIVERY] > 0.5:
+    if delivery > 0.5:
         p_crank = -p
     else:
         p_bus = p
@@ -430,14 +431,10 @@ def whr_delivery(st, op, par):
 
 
 @jit
-def whr_delivered_power(st, op, flat):
-    """``(p_crank, p_bus)`` [W] of :func:`whr_delivery`, the delivery read straight from the flat tables of
-    :func:`pack_whr` (no views): what the powertrain evaluation needs of the unit, whose power is fixed within
-    a step."""
-    p = st[1] if op[5] > 0.5 else 0.0
-    if flat[int(flat[4 * W_PAR]) + WP_DELIVERY] > 0.5:
-        return -p, 0.0
-    return 0.0, p
+def whr_delivery_flat(flat):
+    """The unit's ``WP_DELIVERY`` read straight from the flat tables of :func:`pack_whr` (no views): what the
+    powertrain evaluation needs of the unit, whose power is fixed within a step (:func:`whr_delivery`)."""
+    return flat[int(flat[4 * W_PAR]) + WP_DELIVERY]
 
 
 @jit
@@ -465,7 +462,7 @@ def whr_component_step(st, op, whr):
     :mod:`pipeline.sim.components`); ``outs`` are :data:`WHR_OUTPUTS` (the mean and steady-state inlet
     temperatures of the accepted step; the previous step's inside the powertrain evaluation).
     """
-    p_crank, p, p_bus = whr_delivery(st, op, whr[W_PAR])
+    p_crank, p, p_bus = whr_delivery(st, op, whr[W_PAR][WP_DELIVERY])
     t_eng = op[7]
     if t_eng != t_eng:   # NaN: powertrain evaluation, state unchanged
         return p_crank, p_bus, (p_crank, p, p_bus, st[2], st[3], 0.0, 0.0, 0.0), (st[0], st[1], st[2], st[3])
@@ -481,10 +478,5 @@ def whr_component_step(st, op, whr):
 
 @jit
 def whr_component_step_flat(st, op, flat):
-    """:func:`whr_component_step` with the tables in the flat array of :func:`pack_whr` (as the loop has them);
-    inside the powertrain evaluation (``OP_T_ENG`` NaN: the state unchanged, only the delivered power needed)
-    without building the table views."""
-    if op[7] != op[7]:
-        p_crank, p, p_bus = whr_delivery(st, op, _flat_1d(flat, W_PAR))
-        return p_crank, p_bus, (p_crank, p, p_bus, st[2], st[3], 0.0, 0.0, 0.0), (st[0], st[1], st[2], st[3])
+    """:func:`whr_component_step` with the tables in the flat array of :func:`pack_whr` (as the loop has them)."""
     return whr_component_step(st, op, whr_views(flat))
