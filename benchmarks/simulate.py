@@ -7,18 +7,19 @@ with the alternator auxiliary replaced by a battery and a smart alternator (:dat
 the same with the example's ORC feeding the electrical system (:data:`WHR`; example inputs only).  Prints
 one line per case:
 
-    <case> median_s=<x> cpu_median_s=<c> cold_s=<y> steps=<n> simulated_s_per_s=<z>
+    <case> median_s=<x> cpu_median_s=<c> cold_s=<y> steps=<n> simulated_s_per_s=<z> [ratio=<r>]
 
 ``median_s`` is wall-clock time; ``cpu_median_s`` the process CPU time of the same runs (``time.process_time``),
-the figure to compare on a shared machine, where other jobs stretch the wall-clock time of a run.
+the figure to compare on a shared machine, where other jobs stretch the wall-clock time of a run; ``ratio``
+(the cases with battery, smart alternator and WHR) their CPU-time median over the plain long haul's.  The
+warm runs go round the cases in turn, so that a slower period of the machine falls on all of them alike.
 
-Measured on the shared 2-core box (load average 0.9-1.0 from other jobs; medians of 15 warm runs, runs of
-the script interleaved with the previous version): long-haul cpu_median_s 0.017-0.020 (before the loop's
-tables were packed into flat arrays 0.028), regional-delivery 0.023-0.024 (0.038), with battery + smart
-alternator 0.022-0.023 (1.2-1.4x the baseline; before 0.039, 1.37-1.39x; with load average 2.8-3.1
-0.022-0.023 against a long haul of 0.016-0.018, 1.3-1.4x); a run
-sharing its core with another job takes up to 1.8 times as long.  With the ORC as well (load average
-0.6-0.9): 0.030-0.031, 1.7-1.9x the long haul.  ``docs/simulation.md`` ("Speed") has the
+Measured on the shared 2-core box (load average 0.8-1.0 from other jobs; medians of 15 warm runs; four runs
+of the script): long-haul cpu_median_s 0.0162-0.0167, regional-delivery 0.0221-0.0232, with battery + smart
+alternator 0.0200-0.0204 (ratio 1.21-1.26), with the ORC as well 0.0213-0.0230 (ratio 1.32-1.39).  Before
+the WHR unit read its tables in place and the electrical system's lookups were inlined (three runs each,
+interleaved with the new code, the cases not yet interleaved): long haul 0.0156-0.0185, with battery + smart
+alternator 0.0226-0.0236, with the ORC 0.0300-0.0305 (1.6-1.9x).  ``docs/simulation.md`` ("Speed") has the
 breakdown.
 
 Inputs: the bundled example under ``inputs/`` (the lab artifacts are built first, in a temporary folder, with
@@ -102,32 +103,48 @@ def with_smart_electrical_and_whr(root: Path, inputs, work: Path):
                                p.get("alternator_yaml"), whr_map_path=w["whr_map"], exhaust_map_path=w["exhaust_map"])
 
 
-def bench(inputs, runs: int, cases=CASES, label: str = "") -> list[str]:
+def bench(variants, runs: int) -> list[str]:
+    """Time the cases: ``variants`` lists ``(inputs, cases, label)``; one line per case.
+
+    Every case is simulated once cold and once to warm up, then the warm runs go round the cases in turn
+    (run 1 of every case, then run 2 ...), so that a slower period of a shared machine falls on all cases
+    alike and the ratios between them stay comparable.  A case with a label (``long-haul+...``) gets
+    ``ratio=``: its CPU-time median over that of the same mission without the label.
+    """
     from pipeline.sim.core import run_specs, simulate_run
     from pipeline.sim.cycle import prepare_distance_cycle
 
-    lines = []
-    specs = {s.mission_profile: s for s in reversed(run_specs(inputs.vehicle))}
-    for case in cases:
-        spec = specs.get(case)
-        if spec is None:
-            lines.append(f"{case} skipped=no mission with this profile")
-            continue
-        cycle = prepare_distance_cycle(inputs.cycles[spec.cycle], spec.cycle)
-        t0 = time.perf_counter()
-        res = simulate_run(inputs, spec, cycle)
-        cold = time.perf_counter() - t0
-        simulate_run(inputs, spec, cycle)  # warm-up
-        times, cpu = [], []
-        for _ in range(max(runs, 5)):
-            t0, c0 = time.perf_counter(), time.process_time()
+    jobs, lines = [], {}
+    for inputs, cases, label in variants:
+        specs = {s.mission_profile: s for s in reversed(run_specs(inputs.vehicle))}
+        for case in cases:
+            spec = specs.get(case)
+            if spec is None:
+                lines[case + label] = f"{case}{label} skipped=no mission with this profile"
+                continue
+            cycle = prepare_distance_cycle(inputs.cycles[spec.cycle], spec.cycle)
+            t0 = time.perf_counter()
             res = simulate_run(inputs, spec, cycle)
-            times.append(time.perf_counter() - t0)
-            cpu.append(time.process_time() - c0)
-        med = statistics.median(times)
-        lines.append(f"{case}{label} median_s={med:.4f} cpu_median_s={statistics.median(cpu):.4f} cold_s={cold:.3f} "
-                     f"steps={len(res.steps)} simulated_s_per_s={res.summary['time_s'] / med:.0f}")
-    return lines
+            cold = time.perf_counter() - t0
+            simulate_run(inputs, spec, cycle)  # warm-up
+            jobs.append({"name": case + label, "args": (inputs, spec, cycle), "cold": cold, "res": res,
+                         "wall": [], "cpu": []})
+    for _ in range(max(runs, 5)):
+        for job in jobs:
+            t0, c0 = time.perf_counter(), time.process_time()
+            job["res"] = simulate_run(*job["args"])
+            job["wall"].append(time.perf_counter() - t0)
+            job["cpu"].append(time.process_time() - c0)
+    base = {job["name"]: statistics.median(job["cpu"]) for job in jobs if "+" not in job["name"]}
+    for job in jobs:
+        med = statistics.median(job["wall"])
+        cpu = statistics.median(job["cpu"])
+        case = job["name"].split("+")[0]
+        ratio = f" ratio={cpu / base[case]:.2f}" if "+" in job["name"] and base.get(case) else ""
+        lines[job["name"]] = (f"{job['name']} median_s={med:.4f} cpu_median_s={cpu:.4f} cold_s={job['cold']:.3f} "
+                              f"steps={len(job['res'].steps)} simulated_s_per_s={job['res'].summary['time_s'] / med:.0f}"
+                              f"{ratio}")
+    return list(lines.values())
 
 
 def main(argv=None) -> int:
@@ -146,17 +163,17 @@ def main(argv=None) -> int:
     if a.synthetic or not vehicles:
         source = "synthetic (pipeline.sim.synthetic)"
         inputs = synthetic_inputs()
-        lines = bench(inputs, a.runs)
-        lines += bench(with_smart_electrical(inputs), a.runs, ("long-haul",), "+battery+smart-alternator")
+        lines = bench([(inputs, CASES, ""),
+                       (with_smart_electrical(inputs), ("long-haul",), "+battery+smart-alternator")], a.runs)
     else:
         vid = a.vehicle if (root / "vehicles" / f"{a.vehicle}.yaml").is_file() else vehicles[0].stem
         source = f"example data {root}/vehicles/{vid}.yaml"
         with tempfile.TemporaryDirectory() as tmp:
             inputs = build_example_inputs(root, vid, Path(tmp))
-            lines = bench(inputs, a.runs)
-            lines += bench(with_smart_electrical(inputs), a.runs, ("long-haul",), "+battery+smart-alternator")
             whr = with_smart_electrical_and_whr(root, inputs, Path(tmp))
-            lines += bench(whr, a.runs, ("long-haul",), "+battery+smart-alternator+whr")
+            lines = bench([(inputs, CASES, ""),
+                           (with_smart_electrical(inputs), ("long-haul",), "+battery+smart-alternator"),
+                           (whr, ("long-haul",), "+battery+smart-alternator+whr")], a.runs)
     from pipeline.sim.jit import jit_enabled
 
     print(f"# inputs: {source}; jit={'on' if jit_enabled() else 'off'}", file=sys.stderr)

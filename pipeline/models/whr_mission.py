@@ -7,7 +7,8 @@ what it reads, once per vehicle and outside the loop:
   (:func:`whr_declaration`), and the checks the schema cannot express (:func:`declaration_violations`);
 * :func:`build_whr_tables` – the exhaust grid over engine speed × torque from the engine's stationary
   exhaust map, the bench grid of efficiency and power from ``whr_map.parquet``, and the species-enthalpy
-  tables of Eq. 1, packed as the tuple :class:`WhrTables` the step functions take;
+  tables of Eq. 1, as the tuple :class:`WhrTables` (the step functions take it packed in one flat array,
+  :meth:`WhrTables.packed`);
 * :func:`steady_power_table` – the unit's power at steady state over engine speed × torque (inlet
   temperature = the map's exhaust temperature), e.g. for reports;
 * :func:`run_whr_trace` – the unit over a given operating-point trace (``time``/``dt``, engine speed,
@@ -183,6 +184,12 @@ class WhrTables(NamedTuple):
     bn_q: np.ndarray
     h: np.ndarray
 
+    def packed(self) -> np.ndarray:
+        """The tables in one flat array, as the step functions take them (:func:`pipeline.sim.whr_step.pack_whr`)."""
+        from ..sim.whr_step import pack_whr
+
+        return pack_whr(self)
+
 
 def combustion_coefficients(h_to_c: float = W.DIESEL_H_TO_C, o_to_c: float = W.DIESEL_O_TO_C,
                             air: Mapping | None = None) -> tuple[dict, dict]:
@@ -354,12 +361,13 @@ def steady_power_table(tables: WhrTables, speeds_rpm, torques_nm) -> np.ndarray:
 
     n = np.asarray(speeds_rpm, float)
     t = np.asarray(torques_nm, float)
+    flat = tables.packed()
     out = np.zeros((n.size, t.size))
     for i, ni in enumerate(n):
         w = ni * np.pi / 30.0
         for j, tj in enumerate(t):
-            temp_ss = S.whr_exhaust_state(w, float(tj), tables)[1]
-            out[i, j] = S.whr_power_at(w, float(tj), temp_ss, tables) / 1000.0
+            temp_ss = S.whr_exhaust_state(w, float(tj), flat)[1]
+            out[i, j] = S.whr_power_at(w, float(tj), temp_ss, flat) / 1000.0
     return out
 
 
@@ -400,16 +408,17 @@ def run_whr_trace(tables: WhrTables, dt_s, speed_rpm, torque_nm, engine_on=None,
     t = np.ascontiguousarray(torque_nm, dtype=float)
     on = np.ones_like(dt) if engine_on is None else np.ascontiguousarray(engine_on, dtype=float)
     out = np.zeros((dt.size, 3))
-    S.whr_trace(dt, w, t, on, tables, out)
+    flat = tables.packed()
+    S.whr_trace(dt, w, t, on, flat, out)
     vdot = np.zeros(dt.size)
     temp_ss = np.zeros(dt.size)
     lam = np.zeros(dt.size)
     enth = np.zeros(dt.size)
     for k in range(dt.size):
-        vdot[k], temp_ss[k], lam[k] = S.whr_exhaust_state(w[k], t[k], tables)
+        vdot[k], temp_ss[k], lam[k] = S.whr_exhaust_state(w[k], t[k], flat)
     ndot = np.where(on > 0.5, tables.par[S.WP_P] * vdot / (S.R_GAS * temp_ss), 0.0)
     for k in range(dt.size):
-        enth[k] = S.whr_enthalpy_flow_w(ndot[k], lam[k], out[k, 1], tables)
+        enth[k] = S.whr_enthalpy_flow_w(ndot[k], lam[k], out[k, 1], flat)
     p_kw = out[:, 0] / 1000.0
     return pd.DataFrame({
         "p_whr_kw": p_kw,

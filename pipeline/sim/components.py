@@ -55,7 +55,7 @@ import math
 
 from .jit import jit, jit_inline
 from .lookup import bracket_at
-from .whr_step import whr_component_step_flat, whr_delivery, whr_delivery_flat
+from .whr_step import whr_component_step, whr_delivery
 
 # --- common parameter columns ----------------------------------------------------------------------------
 CP_KIND = 0       # component kind (KIND_*)
@@ -173,7 +173,7 @@ def alternator_output_for_input(tab, o, ns, npw, n_alt, p_in):
     return p0 + (p_in - f0)
 
 
-@jit
+@jit_inline
 def alternator_crank_power(cp, tab, n_alt, p_el):
     """Crankshaft power [W] of the alternators delivering ``p_el`` [W] at alternator speed ``n_alt`` [rpm]:
     ``(P_el + P_loss(n, P_el)) / eta_belt`` with the ISO 8854 loss map, else ``P_el / eta / eta_belt``
@@ -384,17 +384,18 @@ def component_step(cp, tab, st, whr, op, bus):
     if kind == KIND_ELECTRICAL:
         return electrical_step(cp, tab, st, op, bus)
     if kind == KIND_WHR:
-        return whr_component_step_flat(st, op, whr)
+        return whr_component_step(st, op, whr)
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     return 0.0, 0.0, zero, (st[0], st[1], st[2], st[3])
 
 
-@jit
+@jit_inline
 def components_power(cpar, ctab, cst, whr, op):
     """Total crankshaft power [W] of all components at operating point ``op`` (their state unchanged).
 
     The electrical system, evaluated in every powertrain evaluation of a vehicle that declares one, is called
-    directly rather than through :func:`component_step` (one call less per evaluation).
+    directly rather than through :func:`component_step` (one call less per evaluation), and of the WHR unit,
+    whose power is fixed within a step, only its delivery is read (:func:`pipeline.sim.whr_step.whr_delivery`).
     """
     p = 0.0
     bus = 0.0
@@ -403,7 +404,7 @@ def components_power(cpar, ctab, cst, whr, op):
         if kind == KIND_ELECTRICAL:
             pc, pb, outs, new = electrical_step(cpar[i], ctab, cst[i], op, bus)
         elif kind == KIND_WHR and op[OP_T_ENG] != op[OP_T_ENG]:
-            pc, _p, pb = whr_delivery(cst[i], op, whr_delivery_flat(whr))  # the step's fixed power
+            pc, _p, pb = whr_delivery(cst[i], op, whr)  # the step's fixed power
         else:
             pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
         p += pc
@@ -414,11 +415,14 @@ def components_power(cpar, ctab, cst, whr, op):
 @jit
 def components_advance(cpar, ctab, cst, whr, op, row):
     """Accept a step: every component's new state into ``cst`` and its outputs into the step row ``row``
-    (the electrical system called directly, as in :func:`components_power`)."""
+    (the electrical system and the WHR unit called directly, as in :func:`components_power`)."""
     bus = 0.0
     for i in range(cpar.shape[0]):
-        if int(cpar[i, CP_KIND]) == KIND_ELECTRICAL:
+        kind = int(cpar[i, CP_KIND])
+        if kind == KIND_ELECTRICAL:
             pc, pb, outs, new = electrical_step(cpar[i], ctab, cst[i], op, bus)
+        elif kind == KIND_WHR:
+            pc, pb, outs, new = whr_component_step(cst[i], op, whr)
         else:
             pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
         bus += pb

@@ -35,8 +35,12 @@ try:  # pragma: no cover - exercised implicitly
 except Exception:  # numba missing: run as plain Python
     _CPUDispatcher = None
 
-#: numba target options of every compiled function (those of ``numba.njit(nogil=True)``).
-TARGET_OPTIONS = {"nopython": True, "nogil": True, "boundscheck": None}
+#: numba target options of every compiled function: those of ``numba.njit(nogil=True, error_model="numpy")``.
+#: numpy's error model lets a float division by zero give inf/NaN as numpy does, where numba's default
+#: (``"python"``) tests every divisor and raises ``ZeroDivisionError``; the tests cost about 6 % of the loop
+#: (a compare and a branch per division).  Valid inputs never divide by zero, and the loop's caller stops
+#: on a non-finite value in the step rows (:func:`pipeline.sim.mission.run_loop`).
+TARGET_OPTIONS = {"nopython": True, "nogil": True, "boundscheck": None, "error_model": "numpy"}
 
 if _CPUDispatcher is not None:
 
@@ -60,8 +64,8 @@ else:  # pragma: no cover
 def jit(fn):
     """Compile ``fn`` in nopython mode with an on-disk cache, one specialisation per function.
 
-    Equivalent to ``numba.njit(cache=True, nogil=True)`` except that constant arguments do not make
-    specialisations of their own (:class:`OneSignatureDispatcher`).  Plain Python when numba is absent or
+    Equivalent to ``numba.njit(cache=True, nogil=True, error_model="numpy")`` (:data:`TARGET_OPTIONS`) except
+    that constant arguments do not make specialisations of their own (:class:`OneSignatureDispatcher`).  Plain Python when numba is absent or
     ``NUMBA_DISABLE_JIT=1``.
     """
     if OneSignatureDispatcher is None or _config.DISABLE_JIT:

@@ -6,7 +6,7 @@ the kernel, which calls the components, import it without an import cycle.  Impo
 """
 from __future__ import annotations
 
-from .jit import jit
+from .jit import jit, jit_inline
 
 
 @jit
@@ -27,7 +27,7 @@ def bracket(row, n, x):
     return lo, (x - row[lo]) / (row[hi] - row[lo])
 
 
-@jit
+@jit_inline
 def bracket_at(tab, o, n, x):
     """:func:`bracket` on the sorted ``n`` entries ``tab[o:o+n]`` of the flat array ``tab`` (clamped)."""
     if n < 2 or x <= tab[o]:

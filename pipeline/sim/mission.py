@@ -15,6 +15,7 @@ import pandas as pd
 from ..models import fuel as fuelmod
 from ..models.auxiliaries import AuxState, auxiliary_powers
 from ..models.engine import RPM_TO_RAD_PER_S
+from . import components as CM
 from . import kernel as K
 from .aot import kernel_entry
 from .cycle import PreparedCycle
@@ -71,8 +72,15 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle, components=None) -> n
         comps = empty_components()
     pt, sh, road = kernel_groups(setup, cycle, par, comps)
     n_col = K.N_COL + comps.n_columns
+    # every row the loop keeps is written whole (its K.N_COL columns, then each component's CP_NOUT outputs
+    # from CP_COL, which tile the components' columns), so the buffer needs no zeroing (zeroing the
+    # generous capacity cost 2-3 ms per run)
+    cols = sorted((int(c[CM.CP_COL]), int(c[CM.CP_NOUT])) for c in comps.cpar)
+    if [c for c, _ in cols] != list(np.cumsum([K.N_COL] + [w for _, w in cols])[:-1]) or \
+            sum(w for _, w in cols) != comps.n_columns:
+        raise ValueError(f"component outputs {cols} do not tile columns {K.N_COL}..{n_col - 1} of the step rows")
     for _ in range(6):
-        out = np.zeros((cap, n_col)) if comps.n_columns else np.empty((cap, n_col))
+        out = np.empty((cap, n_col))
         pt = pt[:K.PT_CST] + (comps.cst.copy(), pt[K.PT_WHR])   # state updated in place: a fresh copy per run
         n, status, s_at = run_kernel(pt, sh, road, out)
         if status == K.S_CAPACITY:
@@ -100,7 +108,17 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle, components=None) -> n
         # the rows written, column-major: the post-processing reads the step arrays column by column (a
         # column of the row-major buffer is strided, one cache line per value), and the copy releases the
         # buffer's unused rows
-        return np.asfortranarray(out[:n])
+        steps = np.asfortranarray(out[:n])
+        if not np.isfinite(steps).all():
+            # the loop is compiled with numpy's error model: a division by zero gives inf/NaN, not an error
+            r, c = np.argwhere(~np.isfinite(steps))[0]
+            names = {v: k for k, v in vars(K).items() if k.startswith("C_") and isinstance(v, int)}
+            raise SimulationError(
+                f"cycle '{cycle.name}': the step loop produced a non-finite value ({steps[r, c]}) in step {r} "
+                f"(t = {steps[r, K.C_T]:.2f} s, s = {steps[r, K.C_S1]:.1f} m), column "
+                f"{names.get(int(c), int(c))}: an input outside the model's range (a zero ratio, efficiency "
+                f"or time constant)")
+        return steps
     raise SimulationError(f"cycle '{cycle.name}': step capacity exceeded")
 
 

@@ -23,19 +23,19 @@ crankshaft) sits in the exhaust line downstream of the after-treatment.  Per sim
 
 Everything is plain floats and float64 arrays so that :func:`pipeline.sim.jit.jit` compiles it (and
 ``NUMBA_DISABLE_JIT=1`` runs the same code as Python).  This module imports only :mod:`math`,
-:mod:`pipeline.sim.jit` and :mod:`pipeline.sim.lookup`, like the kernel, so the ahead-of-time build can load it without the package's other
-dependencies.  The tables are built outside the loop by :func:`pipeline.models.whr_mission.build_whr_tables`
-and are handed to these functions as one tuple ``whr`` of arrays (the loop carries them packed in one flat
-array, :func:`pack_whr`), indexed by the ``W_*`` constants below:
+:mod:`pipeline.sim.jit` and :mod:`pipeline.sim.lookup`, like the kernel, so the ahead-of-time build can load
+it without the package's other dependencies.  The tables are built outside the loop by :func:`pipeline.models.whr_mission.build_whr_tables`
+as a tuple of arrays indexed by the ``W_*`` constants below; the step functions take them packed in one flat
+array ``whr`` (:func:`pack_whr`, the form in which the loop carries them), read through its header:
 
-``whr[W_PAR]``    1-D parameters, indices ``WP_*``
-``whr[W_EX_W]``   engine speed axis of the exhaust grid [rad/s] (strictly increasing)
-``whr[W_EX_T]``   engine torque axis of the exhaust grid [N·m] (strictly increasing)
-``whr[W_EX_Q]``   3-D ``[3, n_w, n_t]``: V̇_ss [m³/s], T_ss [K], λ [-] at the grid nodes
-``whr[W_BN_V]``   volume-flow axis of the bench grid [m³/s]
-``whr[W_BN_T]``   temperature axis of the bench grid [K]
-``whr[W_BN_Q]``   3-D ``[2, n_v, n_T]``: bench efficiency η = P/ΔḢ_burner [-], bench power [W]
-``whr[W_H]``      2-D ``[2, n_h]``: HA(T), HB(T) [kJ per mol of fuel carbon] on a uniform temperature grid
+``W_PAR``           1-D parameters, indices ``WP_*``
+``W_EX_W``        engine speed axis of the exhaust grid [rad/s] (strictly increasing)
+``W_EX_T``        engine torque axis of the exhaust grid [N·m] (strictly increasing)
+``W_EX_Q``        3-D ``[3, n_w, n_t]``: V̇_ss [m³/s], T_ss [K], λ [-] at the grid nodes
+``W_BN_V``        volume-flow axis of the bench grid [m³/s]
+``W_BN_T``        temperature axis of the bench grid [K]
+``W_BN_Q``        3-D ``[2, n_v, n_T]``: bench efficiency η = P/ΔḢ_burner [-], bench power [W]
+``W_H``           2-D ``[2, n_h]``: HA(T), HB(T) [kJ per mol of fuel carbon] on a uniform temperature grid
 
 HA and HB split the exhaust enthalpy per mole of fuel carbon into the part independent of λ and the part
 proportional to it: the exhaust of CH_y burnt at λ holds n_j = a_j + b_j·λ moles of species j per mole of
@@ -46,10 +46,10 @@ from __future__ import annotations
 
 import math
 
-from .jit import jit
-from .lookup import bracket as _bracket
+from .jit import jit, jit_inline
+from .lookup import bracket_at
 
-# --- members of the ``whr`` tuple ---------------------------------------------------------------------------
+# --- the tables (members of the tuple, order of pack_whr) ---------------------------------------------------
 W_PAR = 0
 W_EX_W = 1
 W_EX_T = 2
@@ -60,7 +60,7 @@ W_BN_Q = 6
 W_H = 7
 N_W = 8
 
-# --- parameter indices (``whr[W_PAR]``) ---------------------------------------------------------------------
+# --- parameter indices (table ``W_PAR``) ----------------------------------------------------------------
 WP_TAU_HEAT = 0     # exhaust-line time constant while the inlet heats up (T_ss > T_in) [s]; 0 = no lag
 WP_T_SINK = 1       # heat-sink temperature [K]
 WP_DELIVERY = 2     # 0 = electrical system, 1 = crankshaft (mechanical)
@@ -86,30 +86,35 @@ DELIVERY_MECHANICAL = 1
 R_GAS = 8.314462618
 
 
-@jit
-def _cell(axis, x):
-    """``(i, f)``: lower node index and fraction of ``x`` in ``axis`` (strictly increasing), clamped to [0, 1]
-    (the loop's own table search, :func:`pipeline.sim.lookup.bracket`)."""
-    return _bracket(axis, axis.shape[0], x)
+@jit_inline
+def _par(whr, k):
+    """Parameter ``k`` (``WP_*``) of the flat tables ``whr``."""
+    return whr[int(whr[4 * W_PAR]) + k]
 
 
-@jit
-def _bilinear(q, k, i, fi, j, fj):
-    """Bilinear value of layer ``k`` of the 3-D grid ``q`` in cell (i, j) at fractions (fi, fj)."""
-    if q.shape[1] < 2:
-        i1 = i
-    else:
-        i1 = i + 1
-    if q.shape[2] < 2:
-        j1 = j
-    else:
-        j1 = j + 1
-    a = q[k, i, j] + (q[k, i, j1] - q[k, i, j]) * fj
-    b = q[k, i1, j] + (q[k, i1, j1] - q[k, i1, j]) * fj
-    return a + (b - a) * fi
+@jit_inline
+def _cell(whr, k, x):
+    """``(i, f)``: lower node index and fraction of ``x`` in the axis ``k`` (``W_EX_W`` ...; strictly
+    increasing) of the flat tables ``whr``, clamped to [0, 1] (the loop's table search,
+    :func:`pipeline.sim.lookup.bracket_at`)."""
+    return bracket_at(whr, int(whr[4 * k]), int(whr[4 * k + 1]), x)
 
 
-@jit
+@jit_inline
+def _bilinear(whr, g, layer, i, fi, j, fj):
+    """Bilinear value of layer ``layer`` of the 3-D grid ``g`` (``W_EX_Q`` or ``W_BN_Q``) of the flat tables
+    ``whr`` in cell (i, j) at fractions (fi, fj)."""
+    n1 = int(whr[4 * g + 2])
+    n2 = int(whr[4 * g + 3])
+    i1 = i if n1 < 2 else i + 1
+    j1 = j if n2 < 2 else j + 1
+    b = int(whr[4 * g]) + layer * n1 * n2
+    a = whr[b + i * n2 + j] + (whr[b + i * n2 + j1] - whr[b + i * n2 + j]) * fj
+    c = whr[b + i1 * n2 + j] + (whr[b + i1 * n2 + j1] - whr[b + i1 * n2 + j]) * fj
+    return a + (c - a) * fi
+
+
+@jit_inline
 def whr_exhaust_state(w, t, whr):
     """Steady-state exhaust of the operating point, bilinear on the precomputed exhaust grid, clamped.
 
@@ -121,8 +126,8 @@ def whr_exhaust_state(w, t, whr):
         Engine torque. [N·m]  Below the lowest mapped torque (motoring) the lowest mapped torque's exhaust
         is used, above the highest the highest's (clamped, as the grid's Delaunay source, see
         :func:`pipeline.models.whr_mission.build_whr_tables`).
-    whr : tuple
-        WHR tables (module docstring).
+    whr : numpy.ndarray
+        WHR tables, flat (:func:`pack_whr`).
 
     Returns
     -------
@@ -130,15 +135,13 @@ def whr_exhaust_state(w, t, whr):
         ``(vdot_m3_per_s, temperature_k, lambda_)``: volume flow at exhaust temperature and ``WP_P``,
         temperature (turbocharger outlet) and λ at steady state.
     """
-    ax_w = whr[W_EX_W]
-    ax_t = whr[W_EX_T]
-    q = whr[W_EX_Q]
-    i, fi = _cell(ax_w, w)
-    j, fj = _cell(ax_t, t)
-    return _bilinear(q, 0, i, fi, j, fj), _bilinear(q, 1, i, fi, j, fj), _bilinear(q, 2, i, fi, j, fj)
+    i, fi = _cell(whr, W_EX_W, w)
+    j, fj = _cell(whr, W_EX_T, t)
+    return (_bilinear(whr, W_EX_Q, 0, i, fi, j, fj), _bilinear(whr, W_EX_Q, 1, i, fi, j, fj),
+            _bilinear(whr, W_EX_Q, 2, i, fi, j, fj))
 
 
-@jit
+@jit_inline
 def whr_lag_step(temp_k, temp_ss_k, dt, tau):
     """One step of the exhaust line's first-order thermal lag, τ·dT/dt = T_ss − T (exact for constant T_ss).
 
@@ -177,21 +180,23 @@ def whr_lag_step(temp_k, temp_ss_k, dt, tau):
     return temp_ss_k + d * e, temp_ss_k + d * mean_factor
 
 
-@jit
-def _h_tab(h, k, temp_k, t0, dtk):
-    """Linear interpolation of row ``k`` of the uniform-grid table ``h`` at ``temp_k``, clamped at the ends."""
-    n = h.shape[1]
-    x = (temp_k - t0) / dtk
+@jit_inline
+def _h_tab(whr, layer, temp_k):
+    """Linear interpolation of row ``layer`` of the uniform-grid table ``W_H`` (first temperature ``WP_H_T0``,
+    spacing ``WP_H_DT``) of the flat tables ``whr`` at ``temp_k``, clamped at the ends."""
+    n = int(whr[4 * W_H + 2])
+    o = int(whr[4 * W_H]) + layer * n
+    x = (temp_k - _par(whr, WP_H_T0)) / _par(whr, WP_H_DT)
     if x <= 0.0:
-        return h[k, 0]
+        return whr[o]
     if x >= n - 1:
-        return h[k, n - 1]
+        return whr[o + n - 1]
     i = int(x)
     f = x - i
-    return h[k, i] + (h[k, i + 1] - h[k, i]) * f
+    return whr[o + i] + (whr[o + i + 1] - whr[o + i]) * f
 
 
-@jit
+@jit_inline
 def whr_enthalpy_flow_w(ndot_mol_per_s, lam, temp_k, whr):
     """Exhaust enthalpy flow between ``temp_k`` and the heat-sink temperature (seed §4.2.4, Eq. 1). [W]
 
@@ -199,18 +204,15 @@ def whr_enthalpy_flow_w(ndot_mol_per_s, lam, temp_k, whr):
     mole of fuel carbon: ΔḢ = ṅ_exh / N(λ) · [HA(T) − HA(T_sink) + λ·(HB(T) − HB(T_sink))] (module docstring).
     Zero at or below the sink temperature (no heat to recover).
     """
-    par = whr[W_PAR]
-    t_sink = par[WP_T_SINK]
-    if temp_k <= t_sink or ndot_mol_per_s <= 0.0:
+    if temp_k <= _par(whr, WP_T_SINK) or ndot_mol_per_s <= 0.0:
         return 0.0
-    h = whr[W_H]
-    ha = _h_tab(h, 0, temp_k, par[WP_H_T0], par[WP_H_DT]) - par[WP_HA_SINK]
-    hb = _h_tab(h, 1, temp_k, par[WP_H_T0], par[WP_H_DT]) - par[WP_HB_SINK]
-    n_c = ndot_mol_per_s / (par[WP_N0] + par[WP_N1] * lam)
+    ha = _h_tab(whr, 0, temp_k) - _par(whr, WP_HA_SINK)
+    hb = _h_tab(whr, 1, temp_k) - _par(whr, WP_HB_SINK)
+    n_c = ndot_mol_per_s / (_par(whr, WP_N0) + _par(whr, WP_N1) * lam)
     return n_c * (ha + lam * hb) * 1000.0
 
 
-@jit
+@jit_inline
 def whr_unit_power_w(vdot_in, temp_in_k, enthalpy_w, whr):
     """Delivered power of the WHR unit at inlet volume flow and temperature (seed §4.2.4, Fig. 14, fn 16). [W]
 
@@ -220,64 +222,47 @@ def whr_unit_power_w(vdot_in, temp_in_k, enthalpy_w, whr):
     burner-to-engine enthalpy ratio.  Without it: the bench power P_bench(V̇_in, T_in).  Both bilinear on the
     bench grid and clamped at its edges; times the delivery efficiency ``WP_EFF``; never negative.
     """
-    par = whr[W_PAR]
-    i, fi = _cell(whr[W_BN_V], vdot_in)
-    j, fj = _cell(whr[W_BN_T], temp_in_k)
-    if par[WP_CORR] > 0.5:
-        p = _bilinear(whr[W_BN_Q], 0, i, fi, j, fj) * enthalpy_w
+    i, fi = _cell(whr, W_BN_V, vdot_in)
+    j, fj = _cell(whr, W_BN_T, temp_in_k)
+    if _par(whr, WP_CORR) > 0.5:
+        p = _bilinear(whr, W_BN_Q, 0, i, fi, j, fj) * enthalpy_w
     else:
-        p = _bilinear(whr[W_BN_Q], 1, i, fi, j, fj)
-    if temp_in_k <= par[WP_T_SINK] or p < 0.0:
+        p = _bilinear(whr, W_BN_Q, 1, i, fi, j, fj)
+    if temp_in_k <= _par(whr, WP_T_SINK) or p < 0.0:
         return 0.0
-    return p * par[WP_EFF]
+    return p * _par(whr, WP_EFF)
 
 
-@jit
-def _power(w, t, temp_in_k, par, ex_w, ex_t, ex_q, bn_v, bn_t, bn_q, h):
-    """:func:`whr_power_at` on the unpacked tables (one call level: no array is passed further down)."""
-    i, fi = _cell(ex_w, w)
-    j, fj = _cell(ex_t, t)
-    vdot = _bilinear(ex_q, 0, i, fi, j, fj)
-    temp_ss = _bilinear(ex_q, 1, i, fi, j, fj)
-    lam = _bilinear(ex_q, 2, i, fi, j, fj)
-    t_sink = par[WP_T_SINK]
-    if vdot <= 0.0 or temp_ss <= 0.0 or temp_in_k <= t_sink:
+@jit_inline
+def _power_of_state(vdot, temp_ss, lam, temp_in_k, whr):
+    """Power [W] of the unit for the steady-state exhaust ``(vdot, temp_ss, lam)`` of an operating point
+    (:func:`whr_exhaust_state`) at the inlet temperature ``temp_in_k`` (:func:`whr_power_at`)."""
+    if vdot <= 0.0 or temp_ss <= 0.0 or temp_in_k <= _par(whr, WP_T_SINK):
         return 0.0
     # molar flow of the operating point (ideal gas at T_ss), volume flow at the inlet temperature
-    ndot = par[WP_P] * vdot / (R_GAS * temp_ss)
-    vdot_in = ndot * R_GAS * temp_in_k / par[WP_P]
-    k, fk = _cell(bn_v, vdot_in)
-    m, fm = _cell(bn_t, temp_in_k)
-    if par[WP_CORR] > 0.5:
-        ha = _h_tab(h, 0, temp_in_k, par[WP_H_T0], par[WP_H_DT]) - par[WP_HA_SINK]
-        hb = _h_tab(h, 1, temp_in_k, par[WP_H_T0], par[WP_H_DT]) - par[WP_HB_SINK]
-        enthalpy_w = ndot / (par[WP_N0] + par[WP_N1] * lam) * (ha + lam * hb) * 1000.0
-        p = _bilinear(bn_q, 0, k, fk, m, fm) * enthalpy_w
-    else:
-        p = _bilinear(bn_q, 1, k, fk, m, fm)
-    if p < 0.0:
-        return 0.0
-    return p * par[WP_EFF]
+    p_ex = _par(whr, WP_P)
+    ndot = p_ex * vdot / (R_GAS * temp_ss)
+    vdot_in = ndot * R_GAS * temp_in_k / p_ex
+    enthalpy_w = whr_enthalpy_flow_w(ndot, lam, temp_in_k, whr) if _par(whr, WP_CORR) > 0.5 else 0.0
+    return whr_unit_power_w(vdot_in, temp_in_k, enthalpy_w, whr)
 
 
 @jit
 def whr_power_at(w, t, temp_in_k, whr):
     """Power of the unit at an operating point with a given inlet temperature, no state change. [W]
 
-    The composition of :func:`whr_exhaust_state`, ṅ = p·V̇_ss/(R·T_ss), V̇_in = ṅ·R·T_in/p,
-    :func:`whr_enthalpy_flow_w` and :func:`whr_unit_power_w`, written out in one function for speed (the
-    loop's cost is dominated by passing arrays between compiled functions).  For the kernel's solvers, which
-    may evaluate an operating point several times within a step: ``temp_in_k`` is the step's mean inlet
-    temperature (:func:`whr_lag_step`).
+    :func:`whr_exhaust_state`, ṅ = p·V̇_ss/(R·T_ss), V̇_in = ṅ·R·T_in/p, :func:`whr_enthalpy_flow_w` and
+    :func:`whr_unit_power_w`.  ``temp_in_k`` is the step's mean inlet temperature in the loop
+    (:func:`whr_lag_step`).
     """
-    return _power(w, t, temp_in_k, whr[W_PAR], whr[W_EX_W], whr[W_EX_T], whr[W_EX_Q], whr[W_BN_V], whr[W_BN_T],
-                  whr[W_BN_Q], whr[W_H])
+    vdot, temp_ss, lam = whr_exhaust_state(w, t, whr)
+    return _power_of_state(vdot, temp_ss, lam, temp_in_k, whr)
 
 
 @jit
 def whr_initial_temperature(w, t, whr):
     """Inlet temperature at the start of a mission [K]: the declared one, else the steady state at (w, t)."""
-    t0 = whr[W_PAR][WP_T_INIT]
+    t0 = _par(whr, WP_T_INIT)
     if t0 > 0.0:
         return t0
     return whr_exhaust_state(w, t, whr)[1]
@@ -301,29 +286,23 @@ def whr_step(w, t, engine_on, dt, temp_k, whr):
         Step length. [s]
     temp_k : float
         State: inlet temperature at the start of the step. [K]
-    whr : tuple
-        WHR tables.
+    whr : numpy.ndarray
+        WHR tables, flat (:func:`pack_whr`).
 
     Returns
     -------
     tuple of float
-        ``(power_w, temp_end_k, temp_mean_k)``: delivered power averaged over the step (evaluated at the step's
-        mean inlet temperature) [W]; the state at the end of the step [K]; the step's mean inlet temperature
-        [K] (for the modal output).
+        ``(power_w, temp_end_k, temp_mean_k, temp_ss_k)``: delivered power averaged over the step (evaluated at
+        the step's mean inlet temperature) [W]; the state at the end of the step [K]; the step's mean inlet
+        temperature [K] (for the modal output); the steady-state exhaust temperature of the operating point [K]
+        (with the engine off the held inlet temperature).
     """
     if engine_on < 0.5:
-        return 0.0, temp_k, temp_k
-    par = whr[W_PAR]
-    ex_w = whr[W_EX_W]
-    ex_t = whr[W_EX_T]
-    ex_q = whr[W_EX_Q]
-    i, fi = _cell(ex_w, w)
-    j, fj = _cell(ex_t, t)
-    temp_ss = _bilinear(ex_q, 1, i, fi, j, fj)
-    tau = par[WP_TAU_HEAT] if temp_ss > temp_k else par[WP_TAU_COOL]
+        return 0.0, temp_k, temp_k, temp_k
+    vdot, temp_ss, lam = whr_exhaust_state(w, t, whr)
+    tau = _par(whr, WP_TAU_HEAT) if temp_ss > temp_k else _par(whr, WP_TAU_COOL)
     temp_end, temp_mean = whr_lag_step(temp_k, temp_ss, dt, tau)
-    p = _power(w, t, temp_mean, par, ex_w, ex_t, ex_q, whr[W_BN_V], whr[W_BN_T], whr[W_BN_Q], whr[W_H])
-    return p, temp_end, temp_mean
+    return _power_of_state(vdot, temp_ss, lam, temp_mean, whr), temp_end, temp_mean, temp_ss
 
 
 @jit
@@ -331,16 +310,16 @@ def whr_trace(dt, w, t, engine_on, whr, out):
     """The WHR unit over a given operating-point trace (steps in order); reference loop for tests and reports.
 
     ``dt, w, t, engine_on`` are 1-D arrays of one length (engine speed in rad/s, torque in N·m, engine on as
-    1.0/0.0); ``out`` is a 2-D ``[n, 3]`` array receiving power [W], mean inlet temperature [K] and the state
-    at the end of each step [K].  The initial state is :func:`whr_initial_temperature` of the first step.
-    Returns the final state [K].
+    1.0/0.0); ``whr`` the flat tables (:func:`pack_whr`); ``out`` is a 2-D ``[n, 3]`` array receiving power [W],
+    mean inlet temperature [K] and the state at the end of each step [K].  The initial state is
+    :func:`whr_initial_temperature` of the first step.  Returns the final state [K].
     """
     n = dt.shape[0]
     if n == 0:
         return 0.0
     temp = whr_initial_temperature(w[0], t[0], whr)
     for k in range(n):
-        p, temp_end, temp_mean = whr_step(w[k], t[k], engine_on[k], dt[k], temp, whr)
+        p, temp_end, temp_mean, _temp_ss = whr_step(w[k], t[k], engine_on[k], dt[k], temp, whr)
         out[k, 0] = p
         out[k, 1] = temp_mean
         out[k, 2] = temp_end
@@ -351,8 +330,8 @@ def whr_trace(dt, w, t, engine_on, whr, out):
 # --- the tables as one flat array (how the loop carries them: ``pt[PT_WHR]`` of pipeline.sim.kernel) -------
 # A compiled call receives each array of a tuple as a dozen machine words and updates its reference count, so
 # the loop hands the eight tables down its hot functions as one array: a header of four numbers per table
-# (offset, then its three sizes, 1 for missing dimensions), then the tables, each row-major.  The component
-# step (:func:`whr_component_step_flat`) takes views of the tables again, without copying them.
+# (offset, then its three sizes, 1 for missing dimensions), then the tables, each row-major.  The step
+# functions above read them there through the header (``_par``, ``_cell``, ``_bilinear``, ``_h_tab``).
 
 #: Number of dimensions of the tables ``W_PAR`` ... ``W_H``.
 W_NDIM = (1, 1, 1, 3, 1, 1, 3, 2)
@@ -380,61 +359,25 @@ def pack_whr(whr):
     return np.concatenate(parts)
 
 
-@jit
-def _flat_1d(flat, k):
-    o = int(flat[4 * k])
-    return flat[o:o + int(flat[4 * k + 1])]
-
-
-@jit
-def _flat_2d(flat, k):
-    o = int(flat[4 * k])
-    n0 = int(flat[4 * k + 1])
-    n1 = int(flat[4 * k + 2])
-    return flat[o:o + n0 * n1].reshape((n0, n1))
-
-
-@jit
-def _flat_3d(flat, k):
-    o = int(flat[4 * k])
-    n0 = int(flat[4 * k + 1])
-    n1 = int(flat[4 * k + 2])
-    n2 = int(flat[4 * k + 3])
-    return flat[o:o + n0 * n1 * n2].reshape((n0, n1, n2))
-
-
-@jit
-def whr_views(flat):
-    """The ``whr`` tuple of the tables in the flat array ``flat`` of :func:`pack_whr` (views, no copies)."""
-    return (_flat_1d(flat, W_PAR), _flat_1d(flat, W_EX_W), _flat_1d(flat, W_EX_T), _flat_3d(flat, W_EX_Q),
-            _flat_1d(flat, W_BN_V), _flat_1d(flat, W_BN_T), _flat_3d(flat, W_BN_Q), _flat_2d(flat, W_H))
-
-
 # --- the unit as a component of the loop (pipeline.sim.components, kind KIND_WHR) -------------------------
 #: Modal outputs of the WHR component, in the order of its ``outs``.
 WHR_OUTPUTS = ("p_crank_w", "p_whr_w", "p_bus_w", "temperature_mean_k", "temperature_ss_k")
 
 
-@jit
-def whr_delivery(st, op, delivery):
+@jit_inline
+def whr_delivery(st, op, whr):
     """``(p_crank, p, p_bus)`` [W] of a step: the power ``p`` the unit delivers (``st[1]``; 0 with the engine
     off), to the crankshaft (``p_crank = -p``) or into the electrical bus (``p_bus = p``) as declared
-    (``delivery``: the unit's ``WP_DELIVERY``)."""
+    (``WP_DELIVERY`` of the flat tables ``whr``).  What the powertrain evaluation needs of the unit, whose
+    power is fixed within a step (:func:`whr_component_step`)."""
     p = st[1] if op[5] > 0.5 else 0.0
     p_crank = 0.0
     p_bus = 0.0
-    if delivery > 0.5:
+    if _par(whr, WP_DELIVERY) > 0.5:
         p_crank = -p
     else:
         p_bus = p
     return p_crank, p, p_bus
-
-
-@jit
-def whr_delivery_flat(flat):
-    """The unit's ``WP_DELIVERY`` read straight from the flat tables of :func:`pack_whr` (no views): what the
-    powertrain evaluation needs of the unit, whose power is fixed within a step (:func:`whr_delivery`)."""
-    return flat[int(flat[4 * W_PAR]) + WP_DELIVERY]
 
 
 @jit
@@ -444,7 +387,7 @@ def whr_component_step(st, op, whr):
     State ``st``: ``st[0]`` inlet temperature at the start of the step [K] (``<= 0``: not yet known, the
     steady state of the first accepted step, :func:`whr_initial_temperature`), ``st[1]`` the power the unit
     delivers in this step [W], ``st[2]``, ``st[3]`` the mean and steady-state inlet temperatures of the
-    previous step [K].
+    previous step [K].  ``whr``: the unit's tables, flat (:func:`pack_whr`).
 
     The power of a step is the one :func:`whr_step` gave for the operating point of the step before (explicit
     in time, like the components' state): the exhaust state follows from the engine torque of the fuel map,
@@ -462,7 +405,7 @@ def whr_component_step(st, op, whr):
     :mod:`pipeline.sim.components`); ``outs`` are :data:`WHR_OUTPUTS` (the mean and steady-state inlet
     temperatures of the accepted step; the previous step's inside the powertrain evaluation).
     """
-    p_crank, p, p_bus = whr_delivery(st, op, whr[W_PAR][WP_DELIVERY])
+    p_crank, p, p_bus = whr_delivery(st, op, whr)
     t_eng = op[7]
     if t_eng != t_eng:   # NaN: powertrain evaluation, state unchanged
         return p_crank, p_bus, (p_crank, p, p_bus, st[2], st[3], 0.0, 0.0, 0.0), (st[0], st[1], st[2], st[3])
@@ -470,13 +413,6 @@ def whr_component_step(st, op, whr):
     temp = st[0]
     if temp <= 0.0:
         temp = whr_initial_temperature(w, t_eng, whr)
-    p_next, temp_end, temp_mean = whr_step(w, t_eng, op[5], op[0], temp, whr)
-    temp_ss = whr_exhaust_state(w, t_eng, whr)[1] if op[5] > 0.5 else temp_mean
+    p_next, temp_end, temp_mean, temp_ss = whr_step(w, t_eng, op[5], op[0], temp, whr)
     outs = (p_crank, p, p_bus, temp_mean, temp_ss, 0.0, 0.0, 0.0)
     return p_crank, p_bus, outs, (temp_end, p_next, temp_mean, temp_ss)
-
-
-@jit
-def whr_component_step_flat(st, op, flat):
-    """:func:`whr_component_step` with the tables in the flat array of :func:`pack_whr` (as the loop has them)."""
-    return whr_component_step(st, op, whr_views(flat))

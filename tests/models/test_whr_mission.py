@@ -75,12 +75,13 @@ def hand_enthalpy_flow_w(vdot, temp_k, lam):
 def test_steady_power_equals_bench_efficiency_times_engine_enthalpy(maps):
     tab = tables(maps)
     w, t = 1000.0 * math.pi / 30.0, 500.0
-    vdot, temp_k, lam = S.whr_exhaust_state(w, t, tab)
+    vdot, temp_k, lam = S.whr_exhaust_state(w, t, tab.packed())
     assert (vdot, temp_k, lam) == pytest.approx((0.3, 800.0, 2.0), rel=1e-12)
     expected = eta_of(0.3, 526.85) * hand_enthalpy_flow_w(0.3, 800.0, 2.0)
-    assert S.whr_power_at(w, t, 800.0, tab) == pytest.approx(expected, rel=JANAF_REL)
+    assert S.whr_power_at(w, t, 800.0, tab.packed()) == pytest.approx(expected, rel=JANAF_REL)
     # steady state: with the inlet at the map temperature the step function gives the same power
-    p, temp_end, temp_mean = S.whr_step(w, t, 1.0, 0.5, 800.0, tab)
+    p, temp_end, temp_mean, temp_ss = S.whr_step(w, t, 1.0, 0.5, 800.0, tab.packed())
+    assert temp_ss == pytest.approx(800.0, rel=1e-12)
     assert (temp_end, temp_mean) == pytest.approx((800.0, 800.0), abs=1e-9)
     assert p == pytest.approx(expected, rel=JANAF_REL)
     # the steady table over speed x torque holds the same value at that point
@@ -92,17 +93,18 @@ def test_correction_is_the_bench_power_over_the_burner_to_engine_enthalpy_ratio(
     tab_on, tab_off = tables(maps), tables(maps, enthalpy_correction=False)
     w, t = 1000.0 * math.pi / 30.0, 500.0
     p_bench = pmap_kw_of(0.3, 526.85) * 1000.0
-    assert S.whr_power_at(w, t, 800.0, tab_off) == pytest.approx(p_bench, rel=1e-12)
+    assert S.whr_power_at(w, t, 800.0, tab_off.packed()) == pytest.approx(p_bench, rel=1e-12)
     h_burner = p_bench / eta_of(0.3, 526.85)  # what the bench efficiency refers to
     ratio = h_burner / hand_enthalpy_flow_w(0.3, 800.0, 2.0)
-    assert S.whr_power_at(w, t, 800.0, tab_on) == pytest.approx(p_bench / ratio, rel=JANAF_REL)
+    assert S.whr_power_at(w, t, 800.0, tab_on.packed()) == pytest.approx(p_bench / ratio, rel=JANAF_REL)
 
 
 def test_delivery_efficiency_scales_and_sink_floor(maps):
     w, t = 1000.0 * math.pi / 30.0, 500.0
-    base = S.whr_power_at(w, t, 800.0, tables(maps))
-    assert S.whr_power_at(w, t, 800.0, tables(maps, delivery_efficiency=0.9)) == pytest.approx(0.9 * base, rel=1e-12)
-    assert S.whr_power_at(w, t, 298.0, tables(maps)) == 0.0  # inlet at/below the sink: no heat to recover
+    base = S.whr_power_at(w, t, 800.0, tables(maps).packed())
+    scaled = S.whr_power_at(w, t, 800.0, tables(maps, delivery_efficiency=0.9).packed())
+    assert scaled == pytest.approx(0.9 * base, rel=1e-12)
+    assert S.whr_power_at(w, t, 298.0, tables(maps).packed()) == 0.0  # inlet at/below the sink: no heat to recover
 
 
 def test_inlet_volume_flow_follows_the_lagged_temperature(maps):
@@ -123,7 +125,7 @@ def test_inlet_volume_flow_follows_the_lagged_temperature(maps):
     h = sum(moles[s] * float(shomate_enthalpy(s, temp_in) - shomate_enthalpy(s, 298.15)) for s in moles)
     h /= sum(moles.values())
     expected = eta_of(v_in, temp_in - 273.15) * ndot * h * 1000.0
-    assert S.whr_power_at(w, t, temp_in, tab) == pytest.approx(expected, rel=1e-6)
+    assert S.whr_power_at(w, t, temp_in, tab.packed()) == pytest.approx(expected, rel=1e-6)
 
 
 def test_enthalpy_flow_agrees_with_the_lab_stage_eq1(maps):
@@ -136,7 +138,7 @@ def test_enthalpy_flow_agrees_with_the_lab_stage_eq1(maps):
         v, tc, lam = rng.uniform(0.05, 0.8), rng.uniform(100.0, 900.0), rng.uniform(1.1, 8.0)
         ndot = P_ATM * v / (R * (tc + 273.15))
         ref = float(exhaust_enthalpy_flow_w(v, tc, lam, 90.0))
-        assert S.whr_enthalpy_flow_w(ndot, lam, tc + 273.15, tab) == pytest.approx(ref, rel=1e-6)
+        assert S.whr_enthalpy_flow_w(ndot, lam, tc + 273.15, tab.packed()) == pytest.approx(ref, rel=1e-6)
 
 
 def test_lag_step_response_is_the_first_order_solution(maps):
@@ -148,7 +150,7 @@ def test_lag_step_response_is_the_first_order_solution(maps):
     n = np.full(dt.size, 1000.0)
     t = np.full(dt.size, 500.0)
     out = np.zeros((dt.size, 3))
-    S.whr_trace(dt, n * math.pi / 30.0, t, np.ones(dt.size), tab, out)
+    S.whr_trace(dt, n * math.pi / 30.0, t, np.ones(dt.size), tab.packed(), out)
     t_end = np.cumsum(dt)
     t0, tss = 150.0 + 273.15, 800.0
     assert out[:, 2] == pytest.approx(tss + (t0 - tss) * np.exp(-t_end / tau), rel=1e-12, abs=1e-9)
@@ -162,7 +164,8 @@ def test_lag_cools_with_the_cooling_time_constant(maps):
     tab = tables(maps, heating_time_constant_s=700.0, cooling_time_constant_s=1170.0, initial_temperature_c=700.0)
     dt = np.full(2400, 0.5)
     out = np.zeros((dt.size, 3))
-    S.whr_trace(dt, np.full(dt.size, 1000.0 * math.pi / 30.0), np.full(dt.size, 500.0), np.ones(dt.size), tab, out)
+    S.whr_trace(dt, np.full(dt.size, 1000.0 * math.pi / 30.0), np.full(dt.size, 500.0), np.ones(dt.size),
+                tab.packed(), out)
     t0 = 700.0 + 273.15
     assert out[-1, 2] == pytest.approx(800.0 + (t0 - 800.0) * math.exp(-1200.0 / 1170.0), rel=1e-12)
     # initial cooling rate of the seed's limit case: 350 K over 1170 s = 0.3 K/s
@@ -173,10 +176,10 @@ def test_lag_cools_with_the_cooling_time_constant(maps):
 def test_no_lag_and_engine_off(maps):
     tab = tables(maps, heating_time_constant_s=0.0, cooling_time_constant_s=0.0, initial_temperature_c=150.0)
     w = 1000.0 * math.pi / 30.0
-    p, temp_end, temp_mean = S.whr_step(w, 500.0, 1.0, 0.5, 423.15, tab)
-    assert temp_end == temp_mean == pytest.approx(800.0, rel=1e-12)
-    p_off, t_off_end, t_off_mean = S.whr_step(w, 500.0, 0.0, 0.5, 600.0, tab)
-    assert (p_off, t_off_end, t_off_mean) == (0.0, 600.0, 600.0)
+    p, temp_end, temp_mean, temp_ss = S.whr_step(w, 500.0, 1.0, 0.5, 423.15, tab.packed())
+    assert temp_end == temp_mean == temp_ss == pytest.approx(800.0, rel=1e-12)
+    p_off, t_off_end, t_off_mean, t_off_ss = S.whr_step(w, 500.0, 0.0, 0.5, 600.0, tab.packed())
+    assert (p_off, t_off_end, t_off_mean, t_off_ss) == (0.0, 600.0, 600.0, 600.0)
 
 
 def test_mission_energy_is_the_integral_of_power(maps):
@@ -193,7 +196,8 @@ def test_mission_energy_is_the_integral_of_power(maps):
     w = 1000.0 * math.pi / 30.0
     ts = np.linspace(0.0, dt.sum(), 20 * dt.size + 1)
     temps = 800.0 + (473.15 - 800.0) * np.exp(-ts / tau)
-    p = np.array([S.whr_power_at(w, 500.0, float(x), tab) for x in temps])
+    flat = tab.packed()
+    p = np.array([S.whr_power_at(w, 500.0, float(x), flat) for x in temps])
     e_quad = float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(ts))) / 3.6e6
     assert e == pytest.approx(e_quad, rel=1e-4)  # power at the step-mean temperature: second order in dt/τ
 
@@ -223,9 +227,9 @@ def test_bundled_exhaust_map_is_reproduced_at_its_points():
     bench = pd.DataFrame({"exhaust_volume_flow_m3_per_s": [0.05, 0.8, 0.05, 0.8],
                           "exhaust_temperature_c": [150.0, 150.0, 500.0, 500.0],
                           "whr_efficiency": [0.01, 0.02, 0.05, 0.1], "electrical_power_kw": [0.1, 1.0, 1.0, 20.0]})
-    tab = M.build_whr_tables(ex, bench, M.WhrDeclaration(unit="u"))
+    flat = M.build_whr_tables(ex, bench, M.WhrDeclaration(unit="u")).packed()
     for row in ex.itertuples():
-        v, temp_k, lam = S.whr_exhaust_state(row.engine_speed_rpm * math.pi / 30.0, row.torque_nm, tab)
+        v, temp_k, lam = S.whr_exhaust_state(row.engine_speed_rpm * math.pi / 30.0, row.torque_nm, flat)
         assert (v, temp_k - 273.15, lam) == pytest.approx(
             (row.exhaust_volume_flow_m3_per_s, row.exhaust_temperature_c, row._5), rel=1e-9)
 
@@ -267,6 +271,6 @@ def test_study_check_names_the_unit_and_the_engine_exhaust_map(tmp_path):
 def test_null_tables_give_no_power():
     tab = M.null_whr_tables()
     out = np.zeros((3, 3))
-    S.whr_trace(np.full(3, 0.5), np.full(3, 150.0), np.array([0.0, 1000.0, -200.0]), np.ones(3), tab, out)
+    S.whr_trace(np.full(3, 0.5), np.full(3, 150.0), np.array([0.0, 1000.0, -200.0]), np.ones(3), tab.packed(), out)
     assert np.all(out[:, 0] == 0.0)
     assert [a.dtype for a in tab] == [np.float64] * S.N_W and len(tab) == S.N_W
