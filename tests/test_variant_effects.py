@@ -65,7 +65,9 @@ def test_led_lighting_saves_on_the_city_bus(comparison):
                                        "alternator clutch, a side run): the bus brakes engaged, in fuel cut-off, "
                                        "6 % of the mission, which collects 0.62 kWh of 8.1 kWh at the alternators' "
                                        "and the pack's power limits; another 10 % it brakes with the clutch open "
-                                       "(docs/validation.md, technology variants)")
+                                       "(docs/validation.md, technology variants). In the study's own setting "
+                                       "(heavy urban cycle, 1.4 kW, clutch) the same variant is of its order: "
+                                       "tests/test_smart_alternator_study_setting.py")
 def test_smart_alternator_on_the_city_bus_is_of_the_studys_order(comparison):
     lo, hi = band(SMART_ALTERNATOR_CITY_BUS)
     ch = changes(comparison, "citybus-12m-smart-alternator", "urban-bus")
