@@ -42,15 +42,9 @@ CASES = ("long-haul", "regional-delivery")
 
 def build_example_inputs(inputs: Path, vehicle_id: str, work: Path):
     """Lab artifacts of the example vehicle in ``work`` and the loaded :class:`VehicleInputs`."""
-    from pipeline.sim.inputs import load_vehicle_inputs
-    from pipeline.sim.lab_artifacts import build_lab_artifacts
+    from pipeline.sim.lab_artifacts import build_lab_artifacts, load_lab_inputs
 
-    p = build_lab_artifacts(inputs, work, vehicle_id)
-    out = load_vehicle_inputs(p["vehicle"], p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
-                              {k: str(v) for k, v in p["cycles"].items()}, p.get("alternator_map"),
-                              p.get("alternator_yaml"))
-    out.paths = p
-    return out
+    return load_lab_inputs(build_lab_artifacts(inputs, work, vehicle_id))
 
 
 def synthetic_inputs():
@@ -81,26 +75,22 @@ def with_smart_electrical(inputs):
 WHR = {"unit": "orc1", "kind": "orc", "delivery": "electrical"}
 
 
-def with_smart_electrical_and_whr(root: Path, inputs, work: Path):
+def with_smart_electrical_and_whr(root: Path, inputs, lab: dict, work: Path):
     """The inputs of :func:`with_smart_electrical` plus the WHR unit :data:`WHR`: the vehicle written to
-    ``work`` as a vehicle file, its WHR lab artifacts built there, both read through
-    :func:`pipeline.sim.inputs.load_vehicle_inputs` as a simulation job reads them (schema and defaults)."""
+    ``work`` as a vehicle file, its WHR lab artifacts built there, both read with the vehicle's lab artifacts
+    ``lab`` (:func:`pipeline.sim.lab_artifacts.build_lab_artifacts`) as a simulation job reads them (schema
+    and defaults)."""
     import copy
 
     import yaml
 
-    from pipeline.sim.inputs import load_vehicle_inputs
-    from pipeline.sim.lab_artifacts import build_whr_artifacts
+    from pipeline.sim.lab_artifacts import build_whr_artifacts, load_lab_inputs
 
     vehicle = copy.deepcopy(with_smart_electrical(inputs).vehicle)
     vehicle["whr"] = dict(WHR)
     path = work / "vehicle-smart-whr.yaml"
     path.write_text(yaml.safe_dump(vehicle, sort_keys=False))
-    w = build_whr_artifacts(root, work, WHR["unit"], vehicle["engine"])
-    p = inputs.paths
-    return load_vehicle_inputs(path, p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
-                               {k: str(v) for k, v in p["cycles"].items()}, p.get("alternator_map"),
-                               p.get("alternator_yaml"), whr_map_path=w["whr_map"], exhaust_map_path=w["exhaust_map"])
+    return load_lab_inputs(lab, path, build_whr_artifacts(root, work, WHR["unit"], vehicle["engine"]))
 
 
 def bench(variants, runs: int) -> list[str]:
@@ -169,8 +159,11 @@ def main(argv=None) -> int:
         vid = a.vehicle if (root / "vehicles" / f"{a.vehicle}.yaml").is_file() else vehicles[0].stem
         source = f"example data {root}/vehicles/{vid}.yaml"
         with tempfile.TemporaryDirectory() as tmp:
-            inputs = build_example_inputs(root, vid, Path(tmp))
-            whr = with_smart_electrical_and_whr(root, inputs, Path(tmp))
+            from pipeline.sim.lab_artifacts import build_lab_artifacts, load_lab_inputs
+
+            lab = build_lab_artifacts(root, Path(tmp), vid)
+            inputs = load_lab_inputs(lab)
+            whr = with_smart_electrical_and_whr(root, inputs, lab, Path(tmp))
             lines = bench([(inputs, CASES, ""),
                            (with_smart_electrical(inputs), ("long-haul",), "+battery+smart-alternator"),
                            (whr, ("long-haul",), "+battery+smart-alternator+whr")], a.runs)

@@ -21,19 +21,12 @@ import pytest
 import yaml
 
 from pipeline.sim.core import simulate_vehicle
-from pipeline.sim.inputs import load_vehicle_inputs
-from pipeline.sim.lab_artifacts import build_lab_artifacts
+from pipeline.sim.lab_artifacts import build_lab_artifacts, load_lab_inputs
 from pipeline.stages.variants import apply_overrides
 
 REPO = Path(__file__).resolve().parents[1]
 STUDY_DEMAND_W = 1400.0      # section 4.3.4.3: "a constant electrical power of 1.4 kW was assumed"
 STUDY_SAVING_PERCENT = -3.0  # section 4.3.4.3: "approx. 3 % for city buses"
-
-
-def _inputs(p, vehicle_path):
-    return load_vehicle_inputs(vehicle_path, p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
-                               {k: str(v) for k, v in p["cycles"].items()}, p.get("alternator_map"),
-                               p.get("alternator_yaml"))
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +45,7 @@ def study_runs(tmp_path_factory):
     (inputs / "vehicles" / "bus-probe.yaml").write_text(yaml.safe_dump(bus, sort_keys=False))
     p = build_lab_artifacts(inputs, root / "lab", "bus-probe")
     # the engine-mounted systems' demand of this mission (WHTC test), so that the whole demand is 1.4 kW
-    probe = _inputs(p, inputs / "vehicles" / "bus-probe.yaml")
+    probe = load_lab_inputs(p)
     engine_w = _demand_w(simulate_vehicle(probe)[0])
     el["constant_power_w"] = STUDY_DEMAND_W - engine_w
     variant = yaml.safe_load((REPO / "config" / "config.yaml").read_text())["variants"]
@@ -62,7 +55,7 @@ def study_runs(tmp_path_factory):
     for name, spec in (("base", bus), ("smart", smart)):
         path = inputs / "vehicles" / f"bus-{name}.yaml"
         path.write_text(yaml.safe_dump(spec, sort_keys=False))
-        out[name] = {r.summary["loading"]: r for r in simulate_vehicle(_inputs(p, path))}
+        out[name] = {r.summary["loading"]: r for r in simulate_vehicle(load_lab_inputs(p, path))}
     return out
 
 

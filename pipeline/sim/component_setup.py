@@ -69,6 +69,20 @@ class ComponentSet:
     infos: list[ComponentInfo] = field(default_factory=list)
     whr: tuple = field(default_factory=lambda: _null_whr())
 
+    def __post_init__(self):
+        # the loop writes each component's CP_NOUT outputs from CP_COL (components.components_advance); they
+        # are its modal columns, one component after the other, so every step row is written whole and the
+        # loop's buffer needs no zeroing (mission.run_loop)
+        col = self.infos[0].first_col if self.infos else 0
+        if len(self.infos) != self.cpar.shape[0]:
+            raise ValueError(f"{self.cpar.shape[0]} component rows, {len(self.infos)} descriptions")
+        for row, info in zip(self.cpar, self.infos):
+            if (int(row[CM.CP_COL]), int(row[CM.CP_NOUT])) != (info.first_col, len(info.columns)) \
+                    or info.first_col != col:
+                raise ValueError(f"component '{info.name}': outputs {int(row[CM.CP_NOUT])} from column "
+                                 f"{int(row[CM.CP_COL])}, expected its {len(info.columns)} columns from {col}")
+            col += len(info.columns)
+
     @property
     def n_columns(self) -> int:
         return sum(len(i.columns) for i in self.infos)

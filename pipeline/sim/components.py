@@ -55,7 +55,7 @@ import math
 
 from .jit import jit, jit_inline
 from .lookup import bracket_at
-from .whr_step import whr_component_step, whr_delivery
+from .whr_step import whr_component_step
 
 # --- common parameter columns ----------------------------------------------------------------------------
 CP_KIND = 0       # component kind (KIND_*)
@@ -375,11 +375,13 @@ def electrical_step(cp, tab, st, op, bus):
     return p_crank, 0.0, outs, (soc_new, st[1], st[2], st[3])
 
 
-@jit
+@jit_inline
 def component_step(cp, tab, st, whr, op, bus):
     """Dispatch one component's step function by its kind (``CP_KIND``); an unknown kind does nothing.
     ``whr`` holds the WHR unit's tables in one flat array (:func:`pipeline.sim.whr_step.pack_whr`; the null
-    tables without a unit)."""
+    tables without a unit).  The one dispatch of :func:`components_power` and :func:`components_advance`,
+    compiled into both (the electrical system's step is then one call, the WHR unit's delivery inside the
+    powertrain evaluation none)."""
     kind = int(cp[CP_KIND])
     if kind == KIND_ELECTRICAL:
         return electrical_step(cp, tab, st, op, bus)
@@ -391,22 +393,11 @@ def component_step(cp, tab, st, whr, op, bus):
 
 @jit_inline
 def components_power(cpar, ctab, cst, whr, op):
-    """Total crankshaft power [W] of all components at operating point ``op`` (their state unchanged).
-
-    The electrical system, evaluated in every powertrain evaluation of a vehicle that declares one, is called
-    directly rather than through :func:`component_step` (one call less per evaluation), and of the WHR unit,
-    whose power is fixed within a step, only its delivery is read (:func:`pipeline.sim.whr_step.whr_delivery`).
-    """
+    """Total crankshaft power [W] of all components at operating point ``op`` (their state unchanged)."""
     p = 0.0
     bus = 0.0
     for i in range(cpar.shape[0]):
-        kind = int(cpar[i, CP_KIND])
-        if kind == KIND_ELECTRICAL:
-            pc, pb, outs, new = electrical_step(cpar[i], ctab, cst[i], op, bus)
-        elif kind == KIND_WHR and op[OP_T_ENG] != op[OP_T_ENG]:
-            pc, _p, pb = whr_delivery(cst[i], op, whr)  # the step's fixed power
-        else:
-            pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
+        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
         p += pc
         bus += pb
     return p
@@ -414,17 +405,10 @@ def components_power(cpar, ctab, cst, whr, op):
 
 @jit
 def components_advance(cpar, ctab, cst, whr, op, row):
-    """Accept a step: every component's new state into ``cst`` and its outputs into the step row ``row``
-    (the electrical system and the WHR unit called directly, as in :func:`components_power`)."""
+    """Accept a step: every component's new state into ``cst`` and its outputs into the step row ``row``."""
     bus = 0.0
     for i in range(cpar.shape[0]):
-        kind = int(cpar[i, CP_KIND])
-        if kind == KIND_ELECTRICAL:
-            pc, pb, outs, new = electrical_step(cpar[i], ctab, cst[i], op, bus)
-        elif kind == KIND_WHR:
-            pc, pb, outs, new = whr_component_step(cst[i], op, whr)
-        else:
-            pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
+        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
         bus += pb
         c0 = int(cpar[i, CP_COL])
         for k in range(int(cpar[i, CP_NOUT])):

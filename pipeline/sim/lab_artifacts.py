@@ -102,3 +102,17 @@ def build_whr_artifacts(inputs: Path, out: Path, unit: str, engine: str) -> dict
     _cli("fit-whr-map", "--bench", wo / "burner_bench.parquet", "--exhaust-map", eo / "exhaust_map.parquet",
          "--sink-temperature-c", sink, "--out", wo / "whr_map.parquet")
     return {"whr_map": wo / "whr_map.parquet", "exhaust_map": eo / "exhaust_map.parquet"}
+
+
+def load_lab_inputs(paths: dict, vehicle_path=None, whr: dict | None = None):
+    """:func:`pipeline.sim.inputs.load_vehicle_inputs` on the artifacts ``paths`` of :func:`build_lab_artifacts`:
+    its vehicle file, or ``vehicle_path`` (another vehicle on the same engine, gearbox and alternator), with the
+    WHR artifacts ``whr`` of :func:`build_whr_artifacts` when given."""
+    from .inputs import load_vehicle_inputs
+
+    whr = whr or {}
+    return load_vehicle_inputs(vehicle_path or paths["vehicle"], paths["fuel_map"], paths["full_load"],
+                               paths["loss_map"], paths["whtc_by_mission"],
+                               {k: str(v) for k, v in paths["cycles"].items()}, paths.get("alternator_map"),
+                               paths.get("alternator_yaml"), whr_map_path=whr.get("whr_map"),
+                               exhaust_map_path=whr.get("exhaust_map"))

@@ -15,7 +15,6 @@ import pandas as pd
 from ..models import fuel as fuelmod
 from ..models.auxiliaries import AuxState, auxiliary_powers
 from ..models.engine import RPM_TO_RAD_PER_S
-from . import components as CM
 from . import kernel as K
 from .aot import kernel_entry
 from .cycle import PreparedCycle
@@ -72,13 +71,11 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle, components=None) -> n
         comps = empty_components()
     pt, sh, road = kernel_groups(setup, cycle, par, comps)
     n_col = K.N_COL + comps.n_columns
-    # every row the loop keeps is written whole (its K.N_COL columns, then each component's CP_NOUT outputs
-    # from CP_COL, which tile the components' columns), so the buffer needs no zeroing (zeroing the
+    # every row the loop keeps is written whole (its K.N_COL columns, then the components' outputs, which
+    # ComponentSet checks tile its columns from their first), so the buffer needs no zeroing (zeroing the
     # generous capacity cost 2-3 ms per run)
-    cols = sorted((int(c[CM.CP_COL]), int(c[CM.CP_NOUT])) for c in comps.cpar)
-    if [c for c, _ in cols] != list(np.cumsum([K.N_COL] + [w for _, w in cols])[:-1]) or \
-            sum(w for _, w in cols) != comps.n_columns:
-        raise ValueError(f"component outputs {cols} do not tile columns {K.N_COL}..{n_col - 1} of the step rows")
+    if comps.infos and comps.infos[0].first_col != K.N_COL:
+        raise ValueError(f"component columns start at {comps.infos[0].first_col}, the loop's at {K.N_COL}")
     for _ in range(6):
         out = np.empty((cap, n_col))
         pt = pt[:K.PT_CST] + (comps.cst.copy(), pt[K.PT_WHR])   # state updated in place: a fresh copy per run
@@ -113,6 +110,7 @@ def run_loop(setup: SimulationSetup, cycle: PreparedCycle, components=None) -> n
             # the loop is compiled with numpy's error model: a division by zero gives inf/NaN, not an error
             r, c = np.argwhere(~np.isfinite(steps))[0]
             names = {v: k for k, v in vars(K).items() if k.startswith("C_") and isinstance(v, int)}
+            names.update({i.first_col + k: c for i in comps.infos for k, c in enumerate(i.columns)})
             raise SimulationError(
                 f"cycle '{cycle.name}': the step loop produced a non-finite value ({steps[r, c]}) in step {r} "
                 f"(t = {steps[r, K.C_T]:.2f} s, s = {steps[r, K.C_S1]:.1f} m), column "

@@ -380,7 +380,7 @@ def whr_delivery(st, op, whr):
     return p_crank, p, p_bus
 
 
-@jit
+@jit_inline
 def whr_component_step(st, op, whr):
     """The WHR unit as a component of the loop for one step (``docs/simulation.md``, *Waste heat recovery*).
 
@@ -403,7 +403,8 @@ def whr_component_step(st, op, whr):
 
     Returns ``(p_crank_w, p_bus_w, outs, new_state)`` (the component step contract of
     :mod:`pipeline.sim.components`); ``outs`` are :data:`WHR_OUTPUTS` (the mean and steady-state inlet
-    temperatures of the accepted step; the previous step's inside the powertrain evaluation).
+    temperatures of the accepted step; the previous step's inside the powertrain evaluation).  Compiled into
+    its caller, so that inside the powertrain evaluation it costs the delivery's few operations, not a call.
     """
     p_crank, p, p_bus = whr_delivery(st, op, whr)
     t_eng = op[7]

@@ -11,12 +11,10 @@ def simulate_12t(tmp: Path):
     with the package's subcommands and every run the method fixes simulated: ``(inputs, results)`` with
     ``results[(mission, loading)]`` the run's ``MissionResult``."""
     from pipeline.sim.core import simulate_vehicle
-    from pipeline.sim.inputs import load_vehicle_inputs
-    from pipeline.sim.lab_artifacts import build_lab_artifacts
+    from pipeline.sim.lab_artifacts import build_lab_artifacts, load_lab_inputs
     from pipeline.vecto_import import import_vecto_job
 
     import_vecto_job(JOB_12T / "12t Delivery Truck.vecto", tmp / "inputs")
     p = build_lab_artifacts(tmp / "inputs", tmp / "art", vehicle_id="12t-Delivery-Truck")
-    inputs = load_vehicle_inputs(p["vehicle"], p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
-                                 {k: str(v) for k, v in p["cycles"].items()})
+    inputs = load_lab_inputs(p)
     return inputs, {(r.summary["mission"], r.summary["loading"]): r for r in simulate_vehicle(inputs)}

@@ -21,12 +21,9 @@ def example_paths(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def example_inputs(example_paths):
-    from pipeline.sim.inputs import load_vehicle_inputs
+    from pipeline.sim.lab_artifacts import load_lab_inputs
 
-    p = example_paths
-    return load_vehicle_inputs(p["vehicle"], p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
-                               {k: str(v) for k, v in p["cycles"].items()}, p.get("alternator_map"),
-                               p.get("alternator_yaml"))
+    return load_lab_inputs(example_paths)
 
 
 @pytest.fixture(scope="session")

@@ -354,3 +354,19 @@ def test_alternator_output_for_input_inverts_the_crank_power(example_inputs):
             assert CM.alternator_output_for_crank_power(cp, tab, n_alt, c) == pytest.approx(p, rel=1e-9)
         assert CM.alternator_output_for_crank_power(cp, tab, n_alt, 0.5 * CM.alternator_crank_power(
             cp, tab, n_alt, 0.0)) == 0.0
+
+
+def test_component_outputs_must_tile_their_columns():
+    """Every step row is written whole only if each component writes its CP_NOUT outputs into its own modal
+    columns, one component after the other (the loop's buffer is not zeroed): a set that breaks this is
+    refused when it is built."""
+    from pipeline.sim.component_setup import ComponentSet
+
+    spec = {"components": [{"type": "electrical-system", "name": "el", "constant_power_w": 500.0}]}
+    good = build_components(spec, "long-haul", first_column=K.N_COL)
+    assert good.n_columns == len(CM.ELECTRICAL_OUTPUTS) == int(good.cpar[0, CM.CP_NOUT])
+    for col, nout in ((K.N_COL + 1, len(CM.ELECTRICAL_OUTPUTS)), (K.N_COL, len(CM.ELECTRICAL_OUTPUTS) - 1)):
+        cpar = good.cpar.copy()
+        cpar[0, CM.CP_COL], cpar[0, CM.CP_NOUT] = col, nout
+        with pytest.raises(ValueError, match="'el'"):
+            ComponentSet(cpar, good.ctab, good.cst, good.infos, good.whr)

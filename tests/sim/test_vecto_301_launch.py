@@ -92,15 +92,13 @@ def engineering_job(tmp: Path) -> Path:
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     from pipeline.sim.core import run_specs, simulate_run
-    from pipeline.sim.inputs import load_vehicle_inputs
-    from pipeline.sim.lab_artifacts import build_lab_artifacts
+    from pipeline.sim.lab_artifacts import build_lab_artifacts, load_lab_inputs
     from pipeline.vecto_import import import_vecto_job
 
     tmp = tmp_path_factory.mktemp("vecto301")
     import_vecto_job(engineering_job(tmp), tmp / "inputs")
     p = build_lab_artifacts(tmp / "inputs", tmp / "artifacts", vehicle_id="12t-Delivery-Truck")
-    inputs = load_vehicle_inputs(p["vehicle"], p["fuel_map"], p["full_load"], p["loss_map"], p["whtc_by_mission"],
-                                 {k: str(v) for k, v in p["cycles"].items()})
+    inputs = load_lab_inputs(p)
     assert inputs.vehicle["curb_mass_kg"] + inputs.vehicle["body_trailer_mass_kg"] == 7750.0
     return {spec.mission: simulate_run(inputs, spec) for spec in run_specs(inputs.vehicle)}
 
