@@ -16,13 +16,16 @@ from pipeline.sim.core import RunSpec, simulate_run
 from pipeline.sim.synthetic import synthetic_inputs
 
 ROWS = [(0, 0, 2, 0.0), (1, 50, 0, 0.0), (600, 50, 0, 2.0), (1200, 0, 5, 0.0)]
+SPEC = RunSpec("m", "urban-delivery", "c", "reference")
+
+
+def _inputs():
+    return synthetic_inputs({"c": pd.DataFrame(ROWS, columns=["distance_m", "speed_kmh", "stop_time_s",
+                                                              "gradient_percent"])})
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf])
 def test_non_finite_step_value_is_reported_with_step_and_column(monkeypatch, bad):
-    inp = synthetic_inputs({"c": pd.DataFrame(ROWS, columns=["distance_m", "speed_kmh", "stop_time_s",
-                                                             "gradient_percent"])})
-    spec = RunSpec("m", "urban-delivery", "c", "reference")
     run, how = M.kernel_entry()
 
     def spoiled(pt, sh, road, out):
@@ -32,13 +35,11 @@ def test_non_finite_step_value_is_reported_with_step_and_column(monkeypatch, bad
 
     monkeypatch.setattr(M, "kernel_entry", lambda: (spoiled, how))
     with pytest.raises(M.SimulationError) as err:
-        simulate_run(inp, spec)
+        simulate_run(_inputs(), SPEC)
     msg = str(err.value)
     assert "non-finite" in msg and "step 7 " in msg and "C_PAUX" in msg and "cycle 'c'" in msg
 
 
 def test_finite_run_passes_the_guard():
-    inp = synthetic_inputs({"c": pd.DataFrame(ROWS, columns=["distance_m", "speed_kmh", "stop_time_s",
-                                                             "gradient_percent"])})
-    res = simulate_run(inp, RunSpec("m", "urban-delivery", "c", "reference"))
+    res = simulate_run(_inputs(), SPEC)
     assert np.isfinite(res.steps).all() and len(res.steps) > 7
