@@ -15,8 +15,8 @@ the figure to compare on a shared machine, where other jobs stretch the wall-clo
 warm runs go round the cases in turn, so that a slower period of the machine falls on all of them alike.
 
 Measured on the shared 2-core box (load average 0.8-1.0 from other jobs; medians of 15 warm runs; four runs
-of the script): long-haul cpu_median_s 0.0162-0.0167, regional-delivery 0.0221-0.0232, with battery + smart
-alternator 0.0200-0.0204 (ratio 1.21-1.26), with the ORC as well 0.0213-0.0230 (ratio 1.32-1.39).  Before
+of the script): long-haul cpu_median_s 0.0155-0.0159, regional-delivery 0.0219-0.0229, with battery + smart
+alternator 0.0192-0.0195 (ratio 1.22-1.25), with the ORC as well 0.0209-0.0223 (ratio 1.33-1.40).  Before
 the WHR unit read its tables in place and the electrical system's lookups were inlined (three runs each,
 interleaved with the new code, the cases not yet interleaved): long haul 0.0156-0.0185, with battery + smart
 alternator 0.0226-0.0236, with the ORC 0.0300-0.0305 (1.6-1.9x).  ``docs/simulation.md`` ("Speed") has the

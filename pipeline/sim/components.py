@@ -376,19 +376,20 @@ def electrical_step(cp, tab, st, op, bus):
 
 
 @jit_inline
-def component_step(cp, tab, st, whr, op, bus):
-    """Dispatch one component's step function by its kind (``CP_KIND``); an unknown kind does nothing.
-    ``whr`` holds the WHR unit's tables in one flat array (:func:`pipeline.sim.whr_step.pack_whr`; the null
-    tables without a unit).  The one dispatch of :func:`components_power` and :func:`components_advance`,
-    compiled into both (the electrical system's step is then one call, the WHR unit's delivery inside the
-    powertrain evaluation none)."""
-    kind = int(cp[CP_KIND])
+def component_step(cpar, i, tab, cst, whr, op, bus):
+    """Dispatch component ``i`` (row ``i`` of ``cpar`` and ``cst``) to its step function by its kind
+    (``CP_KIND``); an unknown kind does nothing.  ``whr`` holds the WHR unit's tables in one flat array
+    (:func:`pipeline.sim.whr_step.pack_whr`; the null tables without a unit).  The one dispatch of
+    :func:`components_power` and :func:`components_advance`, compiled into both: the electrical system's step
+    is then one call, the WHR unit's delivery inside the powertrain evaluation none, and a row is viewed only
+    by the kind that reads it."""
+    kind = int(cpar[i, CP_KIND])
     if kind == KIND_ELECTRICAL:
-        return electrical_step(cp, tab, st, op, bus)
+        return electrical_step(cpar[i], tab, cst[i], op, bus)
     if kind == KIND_WHR:
-        return whr_component_step(st, op, whr)
+        return whr_component_step(cst[i], op, whr)
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    return 0.0, 0.0, zero, (st[0], st[1], st[2], st[3])
+    return 0.0, 0.0, zero, (cst[i, 0], cst[i, 1], cst[i, 2], cst[i, 3])
 
 
 @jit_inline
@@ -397,18 +398,18 @@ def components_power(cpar, ctab, cst, whr, op):
     p = 0.0
     bus = 0.0
     for i in range(cpar.shape[0]):
-        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
+        pc, pb, outs, new = component_step(cpar, i, ctab, cst, whr, op, bus)
         p += pc
         bus += pb
     return p
 
 
-@jit
+@jit_inline
 def components_advance(cpar, ctab, cst, whr, op, row):
     """Accept a step: every component's new state into ``cst`` and its outputs into the step row ``row``."""
     bus = 0.0
     for i in range(cpar.shape[0]):
-        pc, pb, outs, new = component_step(cpar[i], ctab, cst[i], whr, op, bus)
+        pc, pb, outs, new = component_step(cpar, i, ctab, cst, whr, op, bus)
         bus += pb
         c0 = int(cpar[i, CP_COL])
         for k in range(int(cpar[i, CP_NOUT])):
